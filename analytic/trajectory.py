@@ -1,0 +1,217 @@
+"""`Trajectory`: the one result type of every model and every engine.
+
+Channels are sampled arrays over time ``t`` (s); angles in rad, rates in rad/s,
+``normal_force`` in N and ``slip`` (the contact-point slip speed
+(R - r) q1' + r q2', Eq. 5) in m/s.  ``phase`` labels each sample ``sliding``,
+``rolling`` or ``transition`` (Eqs. 2-3, 6 and 9).  For the one-angle models
+(Eqs. 11-17) ``q2`` is the pendulum angle q, ``q1`` is NaN and ``phase`` is
+``rolling`` where the journal is stuck and ``sliding`` where it turns.
+
+Time never decreases.  A sample time may repeat once, at a mode switch, where the
+state on either side of the switch is kept (e.g. a velocity jump on entering
+rolling); the samples between two such breaks, or between two phase changes, form
+one *segment*, and :meth:`Trajectory.resample` never interpolates across segments.
+
+>>> import numpy as np
+>>> t = np.array([0.0, 1.0, 1.0, 2.0])
+>>> z = np.zeros(4)
+>>> tr = Trajectory(t, z, np.array([0.0, 1.0, 1.0, 1.0]), z, np.array([1.0, 1.0, 0.0, 0.0]), z, z,
+...                 np.array(["sliding", "sliding", "rolling", "rolling"]), {"model": "demo"})
+>>> tr.resample(np.array([0.5, 1.5])).q2
+array([0.5, 1. ])
+"""
+
+from __future__ import annotations
+
+import io
+import json
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .errors import BearingError
+
+PHASES = ("sliding", "rolling", "transition")
+CHANNELS = ("q1", "q2", "q1dot", "q2dot", "normal_force", "slip")
+UNITS = {"t": "s", "q1": "rad", "q2": "rad", "q1dot": "rad/s", "q2dot": "rad/s", "normal_force": "N", "slip": "m/s"}
+_HERMITE = {"q1": "q1dot", "q2": "q2dot"}  # positions interpolated with their rates
+
+
+class TrajectoryFormatError(BearingError, ValueError):
+    """A trajectory file that cannot be read back (truncated, wrong columns)."""
+
+
+@dataclass(frozen=True, eq=False)
+class Trajectory:
+    """Sampled motion of the pendulum, the same for every model and engine."""
+
+    t: np.ndarray
+    q1: np.ndarray
+    q2: np.ndarray
+    q1dot: np.ndarray
+    q2dot: np.ndarray
+    normal_force: np.ndarray
+    slip: np.ndarray
+    phase: np.ndarray
+    meta: dict[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        n = np.shape(self.t)[0] if np.ndim(self.t) == 1 else -1
+        for name in ("t", *CHANNELS):
+            arr = np.asarray(getattr(self, name), dtype=float)
+            if arr.ndim != 1 or arr.shape[0] != n:
+                raise ValueError(f"Trajectory.{name}: expected shape ({n},), got {arr.shape}")
+            object.__setattr__(self, name, arr)
+        phase = np.asarray(self.phase).astype("<U10")
+        if phase.shape != (n,):
+            raise ValueError(f"Trajectory.phase: expected shape ({n},), got {phase.shape}")
+        bad = set(np.unique(phase)) - set(PHASES)
+        if bad:
+            raise ValueError(f"Trajectory.phase: unknown labels {sorted(bad)}; expected {PHASES}")
+        object.__setattr__(self, "phase", phase)
+
+    def __len__(self) -> int:
+        return self.t.shape[0]
+
+    # Views -------------------------------------------------------------------------
+    @property
+    def source(self) -> str:
+        """Model or engine name that produced the trajectory."""
+        return str(self.meta.get("model", "unknown"))
+
+    @property
+    def events(self) -> dict[str, np.ndarray]:
+        """Event times by kind (``events["rolling_start"]``), from ``meta["events"]``."""
+        out: dict[str, list[float]] = {}
+        for ev in self.meta.get("events", []):
+            out.setdefault(ev["kind"], []).append(float(ev["t"]))
+        return {k: np.asarray(v) for k, v in out.items()}
+
+    @property
+    def segment_starts(self) -> np.ndarray:
+        """Indices where a new segment starts (0 included): a phase change or a repeated time."""
+        if len(self) == 0:
+            return np.zeros(0, dtype=int)
+        brk = (self.phase[1:] != self.phase[:-1]) | (np.diff(self.t) <= 0)
+        return np.concatenate([[0], np.flatnonzero(brk) + 1])
+
+    def phase_intervals(self) -> list[tuple[str, float, float]]:
+        """Consecutive (phase, t_start, t_end) runs."""
+        if len(self) == 0:
+            return []
+        change = np.flatnonzero(self.phase[1:] != self.phase[:-1]) + 1
+        starts = np.concatenate([[0], change])
+        ends = np.concatenate([change, [len(self)]])
+        return [(str(self.phase[a]), float(self.t[a]), float(self.t[b - 1] if b == len(self) else self.t[b])) for a, b in zip(starts, ends)]
+
+    # Resampling --------------------------------------------------------------------
+    def resample(self, t: np.ndarray) -> "Trajectory":
+        """Values at times `t`, interpolated within segments only.
+
+        Positions use cubic Hermite interpolation with their rates, the other channels
+        are linear.  A time exactly at a break takes the state after the break.  Times
+        outside [t[0], t[-1]] are an error.
+        """
+        t = np.asarray(t, dtype=float)
+        if len(self) == 0 or t.size and (t.min() < self.t[0] - 1e-12 or t.max() > self.t[-1] + 1e-12):
+            raise ValueError(f"resample: times must lie within [{self.t[0] if len(self) else 'nan'}, {self.t[-1] if len(self) else 'nan'}] s")
+        starts = self.segment_starts
+        ends = np.concatenate([starts[1:], [len(self)]])
+        seg_t0 = self.t[starts]
+        k = np.clip(np.searchsorted(seg_t0, t, side="right") - 1, 0, len(starts) - 1)
+        out = {name: np.empty(t.shape) for name in CHANNELS}
+        phase = np.empty(t.shape, dtype="<U10")
+        for s in np.unique(k):
+            sel = k == s
+            a, b = starts[s], ends[s]
+            ts, tq = self.t[a:b], t[sel]
+            phase[sel] = self.phase[a]
+            if b - a == 1:
+                for name in CHANNELS:
+                    out[name][sel] = getattr(self, name)[a]
+                continue
+            i = np.clip(np.searchsorted(ts, tq, side="right") - 1, 0, b - a - 2)
+            h = ts[i + 1] - ts[i]
+            u = np.where(h > 0, (tq - ts[i]) / np.where(h > 0, h, 1.0), 0.0)
+            for name in CHANNELS:
+                y = getattr(self, name)[a:b]
+                if name in _HERMITE:
+                    dy = getattr(self, _HERMITE[name])[a:b]
+                    h00 = (1 + 2 * u) * (1 - u) ** 2
+                    h10 = u * (1 - u) ** 2
+                    h01 = u**2 * (3 - 2 * u)
+                    h11 = u**2 * (u - 1)
+                    out[name][sel] = h00 * y[i] + h10 * h * dy[i] + h01 * y[i + 1] + h11 * h * dy[i + 1]
+                else:
+                    out[name][sel] = y[i] + u * (y[i + 1] - y[i])
+        return replace(self, t=t.copy(), phase=phase, **out)
+
+    def window(self, t0: float, t1: float) -> "Trajectory":
+        """The samples with t0 <= t <= t1 (no interpolation)."""
+        sel = (self.t >= t0) & (self.t <= t1)
+        return replace(self, t=self.t[sel], phase=self.phase[sel], **{c: getattr(self, c)[sel] for c in CHANNELS})
+
+    # Files -------------------------------------------------------------------------
+    def to_csv(self, path: str | Path | None = None) -> str:
+        """CSV with a ``# meta: {json}`` first line; returns the text, writes it if `path`."""
+        buf = io.StringIO()
+        buf.write("# meta: " + json.dumps(_jsonable(self.meta), sort_keys=True) + "\n")
+        buf.write("t,q1,q2,q1dot,q2dot,normal_force,slip,phase\n")
+        cols = [self.t] + [getattr(self, c) for c in CHANNELS]
+        for row in zip(*cols, self.phase):
+            buf.write(",".join(repr(float(v)) for v in row[:-1]) + "," + row[-1] + "\n")
+        text = buf.getvalue()
+        if path is not None:
+            _atomic_write(Path(path), text)
+        return text
+
+    @classmethod
+    def from_csv(cls, path_or_text: str | Path) -> "Trajectory":
+        """Read what `to_csv` wrote (a path, or the text itself)."""
+        p = Path(path_or_text) if not str(path_or_text).startswith("# meta:") else None
+        where = str(p) if p else "trajectory text"
+        try:
+            text = p.read_text() if p else str(path_or_text)
+        except OSError as exc:
+            raise TrajectoryFormatError(f"{where}: cannot read ({exc.strerror})") from None
+        lines = text.splitlines()
+        if len(lines) < 2 or not lines[0].startswith("# meta: ") or lines[1] != "t,q1,q2,q1dot,q2dot,normal_force,slip,phase":
+            raise TrajectoryFormatError(f"{where}: not a bearing-crosscheck trajectory CSV (meta line and header expected)")
+        try:
+            meta = json.loads(lines[0][len("# meta: "):])
+            rows = [ln.split(",") for ln in lines[2:] if ln]
+            if any(len(r) != 8 for r in rows):
+                raise ValueError("row with a wrong number of columns")
+            num = np.array([[float(v) for v in r[:7]] for r in rows], dtype=float).reshape(-1, 7)
+        except ValueError as exc:
+            raise TrajectoryFormatError(f"{where}: truncated or damaged ({exc})") from None
+        expected = meta.get("n_samples")
+        if expected is not None and expected != len(rows):
+            raise TrajectoryFormatError(f"{where}: truncated: {len(rows)} rows, meta says n_samples={expected}")
+        return cls(*(num[:, j] for j in range(7)), np.array([r[7] for r in rows]), meta)
+
+    def with_meta(self, **items: Any) -> "Trajectory":
+        """A copy with entries added to `meta`."""
+        return replace(self, meta={**self.meta, **items})
+
+
+def _jsonable(obj: Any) -> Any:
+    if isinstance(obj, dict) or hasattr(obj, "items"):
+        return {str(k): _jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_jsonable(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return [_jsonable(v) for v in obj.tolist()]
+    if isinstance(obj, np.generic):
+        return obj.item()
+    return obj
+
+
+def _atomic_write(path: Path, text: str) -> None:
+    """Write to a temporary file beside `path`, then rename: no half-written files."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_text(text)
+    tmp.replace(path)

@@ -1,0 +1,186 @@
+"""What an engine adapter provides, and `StepEngine`, the base for engines stepped from Python.
+
+An adapter is any object with (structural typing, nothing to inherit):
+
+* ``name`` and ``description`` (one line);
+* ``capabilities``: a :class:`Capabilities` saying what the engine can represent;
+* ``versions() -> dict[str, str]``: engine and library versions, recorded in every result;
+* ``default_settings(case) -> dict``: engine-native numerical settings derived from the case;
+* ``aligned_parameters(case, settings) -> dict[str, float]``: the case as the engine sees it;
+* ``aligned_case(case) -> Case``: the case with the simplifications the engine imposes (for
+  example ``mu_static = mu_kinetic`` for a single friction coefficient), so the harness runs
+  the reference on the same physics;
+* ``simulate(case, t_end, sample_dt=1e-4, **settings) -> Trajectory``.
+
+A stepping engine subclasses :class:`StepEngine` and implements, in order:
+
+1. ``capabilities`` and ``description`` class attributes and ``versions()``;
+2. ``default_settings(case)``: must contain ``dt`` (the step, s); every other key is engine-native;
+3. ``_build(case, settings)``: create the world, the journal at its initial state;
+4. ``_step(dt)``: advance by one step;
+5. ``_read()``: return ``(q1, q2, q1dot, q2dot, normal_force, slip, sticking)`` in SI, q1 being
+   the direction of the journal centre seen from the bearing centre, measured like q2 from the
+   downward vertical.
+
+The base does the bookkeeping: settings validation (unknown keys, non-positive steps),
+sampling on the uniform grid, a progress callback, non-finite detection, wall time, versions
+and the ``meta`` fields common to all engines.  Engines import only the problem's types
+(`Case`, `Trajectory`, errors) from `analytic`, never its equations.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+from typing import Any, Callable, Mapping
+
+import numpy as np
+
+from analytic.case import Case
+from analytic.errors import CaseError, SimulationError
+from analytic.trajectory import Trajectory
+
+Progress = Callable[[float, float], None]  # (t_done, t_end)
+
+
+@dataclass(frozen=True)
+class Capabilities:
+    """What an engine can represent of the paper's contact."""
+
+    static_and_kinetic_friction: bool
+    exact_bore_geometry: bool
+    contact: str  # "rigid" (velocity-level impulses) or "penalty" (stiffness and damping)
+    two_angles: bool = True  # reports q1 (contact angle)
+
+
+def merge_settings(name: str, defaults: Mapping[str, Any], case: Case, overrides: Mapping[str, Any]) -> dict[str, Any]:
+    """Defaults, then the case file's ``[engines.<name>]`` table, then keyword overrides.
+
+    Unknown keys and non-finite or non-positive numbers raise a one-line `CaseError`.
+    """
+    settings = dict(defaults)
+    for source in (case.engines.get(name, {}), overrides):
+        for key, value in source.items():
+            if key not in defaults:
+                raise CaseError(f"engines.{name}.{key}", f"unknown setting; expected one of {', '.join(sorted(defaults))}")
+            kind = type(defaults[key])
+            if kind is bool:
+                if isinstance(value, str):
+                    value = {"true": True, "false": False}.get(value.lower(), value)
+                if not isinstance(value, bool):
+                    raise CaseError(f"engines.{name}.{key}", f"expected true or false, got {value!r}")
+            elif kind in (int, float):
+                try:
+                    value = kind(float(value)) if kind is float else int(value)
+                except (TypeError, ValueError):
+                    raise CaseError(f"engines.{name}.{key}", f"expected a number, got {value!r}") from None
+                if not math.isfinite(value) or value <= 0:
+                    raise CaseError(f"engines.{name}.{key}", f"must be a positive finite number, got {value!r}")
+            settings[key] = value
+    return settings
+
+
+def sample_grid(t_end: float, sample_dt: float) -> np.ndarray:
+    """The uniform output grid 0, dt, ..., t_end (t_end included when it is a multiple)."""
+    if not (math.isfinite(t_end) and t_end > 0):
+        raise CaseError("t_end", f"must be a positive number of seconds, got {t_end!r}")
+    if not (math.isfinite(sample_dt) and 0 < sample_dt <= t_end):
+        raise CaseError("sample_dt", f"must lie in (0, t_end], got {sample_dt!r}")
+    n = int(math.floor(t_end / sample_dt + 1e-9))
+    if n > 50_000_000:
+        raise CaseError("sample_dt", f"{n} samples is too many; use a coarser sampling")
+    return np.arange(n + 1) * sample_dt
+
+
+class StepEngine:
+    """Base for adapters that advance an engine one fixed step at a time (see module doc)."""
+
+    name: str = ""
+    description: str = ""
+    capabilities: Capabilities
+
+    def versions(self) -> dict[str, str]:  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    def default_settings(self, case: Case) -> dict[str, Any]:  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    def aligned_parameters(self, case: Case, settings: Mapping[str, Any] | None = None) -> dict[str, float]:
+        """Engine-native values; by default the settings themselves."""
+        return dict(settings if settings is not None else self.default_settings(case))
+
+    def aligned_case(self, case: Case) -> Case:
+        """The case with the simplifications this engine imposes (none by default)."""
+        return case
+
+    def alignment_notes(self, case: Case) -> list[str]:
+        """Human-readable notes on what the engine cannot represent."""
+        return []
+
+    def _build(self, case: Case, settings: Mapping[str, Any]) -> None:  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    def _step(self, dt: float) -> None:  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    def _read(self) -> tuple[float, float, float, float, float, float, bool]:  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    def simulate(self, case: Case, t_end: float = 15.0, sample_dt: float = 1e-4, progress: Progress | None = None, **overrides: Any) -> Trajectory:
+        """Run the engine from the case's initial state and sample every `sample_dt` seconds."""
+        settings = merge_settings(self.name, self.default_settings(case), case, overrides)
+        grid = sample_grid(t_end, sample_dt)
+        dt = float(settings["dt"])
+        per_sample = max(1, int(round(sample_dt / dt)))
+        if abs(per_sample * dt - sample_dt) > 1e-9 * sample_dt:
+            raise CaseError(f"engines.{self.name}.dt", f"sample_dt {sample_dt:g} s must be a whole multiple of the step {dt:g} s")
+        wall0 = time.perf_counter()
+        self._build(case, settings)
+        rows = np.empty((grid.size, 6))
+        sticking = np.zeros(grid.size, dtype=bool)
+        report_every = max(1, grid.size // 100)
+        for i in range(grid.size):
+            if i:
+                for _ in range(per_sample):
+                    self._step(dt)
+            *values, stick = self._read()
+            rows[i] = values
+            sticking[i] = stick
+            if not np.all(np.isfinite(rows[i])):
+                raise SimulationError(f"{self.name}: non-finite state at t = {grid[i]:.6g} s (step {dt:g} s too large?)")
+            if progress is not None and i % report_every == 0:
+                progress(float(grid[i]), float(t_end))
+        wall = time.perf_counter() - wall0
+        phase = np.where(sticking, "rolling", "sliding")
+        return Trajectory(
+            grid, *rows.T, phase,
+            meta=engine_meta(self, case, settings, wall, t_end, sample_dt, phase, grid),
+        )
+
+
+def engine_meta(engine: Any, case: Case, settings: Mapping[str, Any], wall: float, t_end: float, sample_dt: float, phase: np.ndarray, grid: np.ndarray) -> dict[str, Any]:
+    """The `meta` fields every engine result carries."""
+    starts = np.flatnonzero((phase[1:] == "rolling") & (phase[:-1] != "rolling")) + 1
+    ends = np.flatnonzero((phase[1:] != "rolling") & (phase[:-1] == "rolling")) + 1
+    events = [{"t": float(grid[i]), "kind": "rolling_start"} for i in starts]
+    events += [{"t": float(grid[i]), "kind": "rolling_end"} for i in ends]
+    events.sort(key=lambda e: e["t"])
+    return {
+        "model": engine.name,
+        "kind": "engine",
+        "description": engine.description,
+        "case": case.to_dict(),
+        "settings": dict(settings),
+        "aligned_parameters": engine.aligned_parameters(case, settings),
+        "alignment": engine.alignment_notes(case),
+        "capabilities": vars(engine.capabilities) if hasattr(engine.capabilities, "__dict__") else {},
+        "versions": engine.versions(),
+        "wall_time": wall,
+        "t_end": t_end,
+        "sample_dt": sample_dt,
+        "n_samples": int(grid.size),
+        "events": events,
+        "status": 0,
+        "message": "reached t_end",
+    }
