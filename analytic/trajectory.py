@@ -25,17 +25,20 @@ from __future__ import annotations
 
 import io
 import json
+import math
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from .errors import BearingError
+from .errors import BearingError, CaseError
 
 PHASES = ("sliding", "rolling", "transition")
-CHANNELS = ("q1", "q2", "q1dot", "q2dot", "normal_force", "slip")
-UNITS = {"t": "s", "q1": "rad", "q2": "rad", "q1dot": "rad/s", "q2dot": "rad/s", "normal_force": "N", "slip": "m/s"}
+CHANNELS = ("q1", "q2", "q1dot", "q2dot", "normal_force", "slip", "friction_work")
+UNITS = {"t": "s", "q1": "rad", "q2": "rad", "q1dot": "rad/s", "q2dot": "rad/s", "normal_force": "N", "slip": "m/s",
+         "friction_work": "J"}
+_HEADER = ",".join(("t", *CHANNELS, "phase"))
 _HERMITE = {"q1": "q1dot", "q2": "q2dot"}  # positions interpolated with their rates
 
 
@@ -56,9 +59,12 @@ class Trajectory:
     slip: np.ndarray
     phase: np.ndarray
     meta: dict[str, Any] = field(default_factory=dict)
+    friction_work: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         n = np.shape(self.t)[0] if np.ndim(self.t) == 1 else -1
+        if self.friction_work is None:
+            object.__setattr__(self, "friction_work", np.full(max(n, 0), np.nan))
         for name in ("t", *CHANNELS):
             arr = np.asarray(getattr(self, name), dtype=float)
             if arr.ndim != 1 or arr.shape[0] != n:
@@ -158,7 +164,7 @@ class Trajectory:
         """CSV with a ``# meta: {json}`` first line; returns the text, writes it if `path`."""
         buf = io.StringIO()
         buf.write("# meta: " + json.dumps(_jsonable(self.meta), sort_keys=True) + "\n")
-        buf.write("t,q1,q2,q1dot,q2dot,normal_force,slip,phase\n")
+        buf.write(_HEADER + "\n")
         cols = [self.t] + [getattr(self, c) for c in CHANNELS]
         for row in zip(*cols, self.phase):
             buf.write(",".join(repr(float(v)) for v in row[:-1]) + "," + row[-1] + "\n")
@@ -177,24 +183,37 @@ class Trajectory:
         except OSError as exc:
             raise TrajectoryFormatError(f"{where}: cannot read ({exc.strerror})") from None
         lines = text.splitlines()
-        if len(lines) < 2 or not lines[0].startswith("# meta: ") or lines[1] != "t,q1,q2,q1dot,q2dot,normal_force,slip,phase":
+        if len(lines) < 2 or not lines[0].startswith("# meta: ") or lines[1] != _HEADER:
             raise TrajectoryFormatError(f"{where}: not a bearing-crosscheck trajectory CSV (meta line and header expected)")
         try:
             meta = json.loads(lines[0][len("# meta: "):])
             rows = [ln.split(",") for ln in lines[2:] if ln]
-            if any(len(r) != 8 for r in rows):
+            if any(len(r) != 9 for r in rows):
                 raise ValueError("row with a wrong number of columns")
-            num = np.array([[float(v) for v in r[:7]] for r in rows], dtype=float).reshape(-1, 7)
+            num = np.array([[float(v) for v in r[:8]] for r in rows], dtype=float).reshape(-1, 8)
         except ValueError as exc:
             raise TrajectoryFormatError(f"{where}: truncated or damaged ({exc})") from None
         expected = meta.get("n_samples")
         if expected is not None and expected != len(rows):
             raise TrajectoryFormatError(f"{where}: truncated: {len(rows)} rows, meta says n_samples={expected}")
-        return cls(*(num[:, j] for j in range(7)), np.array([r[7] for r in rows]), meta)
+        cols = dict(zip(("t", *CHANNELS), num.T))
+        return cls(**cols, phase=np.array([r[8] for r in rows]), meta=meta)
 
     def with_meta(self, **items: Any) -> "Trajectory":
         """A copy with entries added to `meta`."""
         return replace(self, meta={**self.meta, **items})
+
+
+def uniform_grid(t_end: float, dt: float) -> np.ndarray:
+    """The uniform sampling grid 0, dt, 2 dt, ... <= t_end (s)."""
+    if not (isinstance(t_end, (int, float)) and math.isfinite(t_end) and t_end > 0):
+        raise CaseError("t_end", f"must be a positive number of seconds, got {t_end!r}")
+    if not (isinstance(dt, (int, float)) and math.isfinite(dt) and 0 < dt <= t_end):
+        raise CaseError("sample_dt", f"must be a positive number of seconds not above t_end, got {dt!r}")
+    n = int(math.floor(t_end / dt + 1e-9))
+    if n > 20_000_000:
+        raise CaseError("sample_dt", f"{n} samples is too many for t_end = {t_end:g} s; use a coarser sampling")
+    return np.arange(n + 1) * dt
 
 
 def _jsonable(obj: Any) -> Any:

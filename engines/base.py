@@ -40,6 +40,7 @@ import numpy as np
 from analytic.case import Case
 from analytic.errors import CaseError, SimulationError
 from analytic.trajectory import Trajectory
+from analytic.trajectory import uniform_grid as sample_grid
 
 Progress = Callable[[float, float], None]  # (t_done, t_end)
 
@@ -79,18 +80,6 @@ def merge_settings(name: str, defaults: Mapping[str, Any], case: Case, overrides
                     raise CaseError(f"engines.{name}.{key}", f"must be a positive finite number, got {value!r}")
             settings[key] = value
     return settings
-
-
-def sample_grid(t_end: float, sample_dt: float) -> np.ndarray:
-    """The uniform output grid 0, dt, ..., t_end (t_end included when it is a multiple)."""
-    if not (math.isfinite(t_end) and t_end > 0):
-        raise CaseError("t_end", f"must be a positive number of seconds, got {t_end!r}")
-    if not (math.isfinite(sample_dt) and 0 < sample_dt <= t_end):
-        raise CaseError("sample_dt", f"must lie in (0, t_end], got {sample_dt!r}")
-    n = int(math.floor(t_end / sample_dt + 1e-9))
-    if n > 50_000_000:
-        raise CaseError("sample_dt", f"{n} samples is too many; use a coarser sampling")
-    return np.arange(n + 1) * sample_dt
 
 
 class StepEngine:

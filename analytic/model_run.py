@@ -1,0 +1,54 @@
+"""Bookkeeping shared by the reference models: output grid, versions and `meta`."""
+
+from __future__ import annotations
+
+import platform
+import time
+from importlib import metadata
+from typing import Any
+
+import numpy as np
+
+from .case import Case
+from .trajectory import uniform_grid
+
+
+def sampling_grid(t_end: float, sample_dt: float | None) -> np.ndarray | None:
+    """The uniform output grid, or None for the solver's own points (t_end still checked)."""
+    if sample_dt is None:
+        uniform_grid(t_end, t_end)
+        return None
+    return uniform_grid(t_end, sample_dt)
+
+
+def library_versions(*names: str) -> dict[str, str]:
+    """Installed versions of the named distributions, plus Python's."""
+    out = {"python": platform.python_version()}
+    for name in names:
+        try:
+            out[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            out[name] = "not installed"
+    return out
+
+
+def model_meta(model: str, case: Case, wall0: float, *, solver: dict, options: dict, events: list,
+               status: int = 0, message: str = "reached t_end", extra: dict | None = None) -> dict[str, Any]:
+    """The `meta` of a reference-model trajectory (wall time measured from `wall0`)."""
+    try:
+        own = metadata.version("bearing-crosscheck")
+    except metadata.PackageNotFoundError:
+        own = "source tree"
+    return {
+        "model": model,
+        "kind": "analytic",
+        "case": case.to_dict(),
+        "solver": solver,
+        "options": options,
+        "versions": {"bearing-crosscheck": own, **library_versions("numpy", "scipy", "numba")},
+        "wall_time": time.perf_counter() - wall0,
+        "events": events,
+        "status": status,
+        "message": message,
+        **(extra or {}),
+    }
