@@ -45,7 +45,7 @@ from numba import njit
 
 from .case import Case
 from .errors import CaseError, SimulationError
-from .integrator import BUFFER_FULL, EVENT, NON_FINITE, REACHED_END, STEP_TOO_SMALL, TOO_MANY_STEPS, integrate
+from . import integrator, kernels
 from .model_run import model_meta, sampling_grid
 from .trajectory import Trajectory
 
@@ -107,7 +107,7 @@ def rolling_accel(q1, q2, q2d, p):
 
 
 @njit(cache=True)
-def _rhs(t, y, p, dy):
+def rhs(t, y, p, dy):
     q1, q2, q1d, q2d = y[0], y[1], y[2], y[3]
     c = p[_R_B] - p[_R_J]
     dy[0] = q1d
@@ -125,7 +125,7 @@ def _rhs(t, y, p, dy):
 
 
 @njit(cache=True)
-def _events(t, y, p, g):
+def events(t, y, p, g):
     """g[0]: mode exit; g[1]: normal force (contact lost at 0); g[2]: slip reversed in transition."""
     q1, q2, q1d, q2d = y[0], y[1], y[2], y[3]
     slip = (p[_R_B] - p[_R_J]) * q1d + p[_R_J] * q2d
@@ -263,8 +263,8 @@ def simulate(
             si += 1
             seg_bounds.append((si - 1, si - 1, mode, fdir))
         g0 = gi
-        code, t_new, y_new, which, gi, si, h, ns, nr = integrate(
-            _rhs, _events, _DIRECTIONS[mode], t, y, t_end, p, rtol, atol, h,
+        code, t_new, y_new, which, gi, si, h, ns, nr = integrator.integrate(
+            kernels.COULOMB, _DIRECTIONS[mode], t, y, t_end, p, rtol, atol, h,
             grid if grid is not None else empty, gi, out_y, sol_t, sol_y, si, 10_000_000)
         n_steps += ns
         n_rhs += nr
@@ -272,13 +272,13 @@ def simulate(
         seg_bounds[-1] = (seg_bounds[-1][0], si, mode, fdir)
         t, y = t_new, y_new.copy()
         new_segment = False
-        if code == BUFFER_FULL:
+        if code == integrator.BUFFER_FULL:
             sol_t, sol_y = np.concatenate([sol_t, sol_t]), np.concatenate([sol_y, sol_y])
             continue
-        if code == REACHED_END:
+        if code == integrator.REACHED_END:
             break
-        if code != EVENT:
-            reason = {STEP_TOO_SMALL: "step size fell below round-off", TOO_MANY_STEPS: "step limit reached"}.get(code, "non-finite state")
+        if code != integrator.EVENT:
+            reason = {integrator.STEP_TOO_SMALL: "step size fell below round-off", integrator.TOO_MANY_STEPS: "step limit reached"}.get(code, "non-finite state")
             raise SimulationError(f"coulomb: integration failed at t = {t:.9g} s in {_PHASE_NAMES[mode]}: {reason}")
         if len(events) >= max_events:
             raise SimulationError(

@@ -297,23 +297,26 @@ def paper_printed() -> dict[str, Any]:
 # ---------------------------------------------------------------------------------
 # Dimensional analysis (used to show which printed terms are inconsistent).
 # ---------------------------------------------------------------------------------
-def term_dimensions(expr: sp.Expr, extra: Mapping[sp.Symbol, Any] | None = None) -> set[tuple]:
-    """The set of SI dimensions of the additive terms of ``expr`` (one element if consistent)."""
-    from sympy.physics.units import Dimension, length, mass, time
-    from sympy.physics.units.systems.si import dimsys_SI
+_M, _L, _T = sp.symbols("M_ L_ T_", positive=True)  # base dimensions: mass, length, time
+_FORCE = _M * _L / _T**2
+DIMENSIONS = {m: _M, J: _M * _L**2, r: _L, R: _L, L: _L, g: _L / _T**2, q1: 1, q2: 1, q: 1, q1d: 1 / _T,
+              q2d: 1 / _T, qd: 1 / _T, q1dd: 1 / _T**2, q2dd: 1 / _T**2, qdd: 1 / _T**2, Nc: _FORCE, F: _FORCE,
+              tau: _FORCE * _L, mu_k: 1, mu_s: 1, s: 1, w: _L, d: _L, eta: _FORCE * _T / _L**2, k: 1,
+              gamma: _FORCE * _L, tau_s: _FORCE * _L, rho: _L}
 
-    force = mass * length / time**2
-    dims = {m: mass, J: mass * length**2, r: length, R: length, L: length, g: length / time**2,
-            q1: 1, q2: 1, q: 1, q1d: 1 / time, q2d: 1 / time, qd: 1 / time, q1dd: 1 / time**2,
-            q2dd: 1 / time**2, qdd: 1 / time**2, Nc: force, F: force, tau: force * length, mu_k: 1,
-            mu_s: 1, s: 1, w: length, d: length, eta: force * time / length**2, k: 1}
-    dims.update(extra or {})
+
+def term_dimensions(expr: sp.Expr, extra: Mapping[sp.Symbol, Any] | None = None) -> set[sp.Expr]:
+    """The set of dimensions (monomials in M_, L_, T_) of the additive terms of ``expr``.
+
+    A dimensionally consistent expression gives one element.  Arguments of sin, cos and
+    sign must be (and here are) dimensionless and count as 1.
+    """
+    dims = {**DIMENSIONS, **(extra or {})}
     out = set()
     for term in sp.Add.make_args(sp.expand(expr)):
         term = term.replace(lambda e: isinstance(e, (sp.sin, sp.cos, sp.sign)), lambda e: sp.Integer(1))
-        dim = term.subs({sym: (v.name if isinstance(v, Dimension) else v) for sym, v in dims.items()})
-        dim = Dimension(sp.sympify(dim).as_coeff_Mul()[1]) if not sp.sympify(dim).is_number else Dimension(1)
-        out.add(tuple(sorted(dimsys_SI.get_dimensional_dependencies(dim).items(), key=str)))
+        monomial = sp.powsimp(term.subs(dims))
+        out.add(monomial.as_coeff_Mul()[1] if monomial.free_symbols else sp.Integer(1))
     return out
 
 
@@ -368,7 +371,7 @@ def _compiled(key: str, modules: str):
 
 
 def _call(key: str, state: tuple, params: Mapping[str, float], dps: int | None) -> tuple:
-    pv = [params[str(sym) if str(sym) in params else {"mu_k": "mu_k"}.get(str(sym))] for sym in _PARAMS]
+    pv = [params[str(sym)] for sym in _PARAMS]
     if dps is None:
         return tuple(float(v) for v in _compiled(key, "math")(*map(float, state), *map(float, pv)))
     with mpmath.workdps(dps):
@@ -427,23 +430,32 @@ def friction_circle_radius(params: Mapping[str, float], kind: str = "paper") -> 
 
 
 def friction_circle(q: float, qd: float, params: Mapping[str, float], radius: float | None = None,
-                    dps: int = 50) -> float:
-    """Eq. 14 solved for q'' (its unique root; the residual is strictly increasing in q'').
+                    dps: int = 50):
+    """Eq. 14 solved for q'' in mpmath at ``dps`` digits; ``radius`` defaults to the paper's mu_k r.
 
-    ``radius`` defaults to the paper's mu_k r.  Solved in mpmath at ``dps`` digits.
+    With I = m L^2 + J, G = m g L sin q, k = rho m, P = L q'^2 + g cos q, Eq. 14 reads
+    I a + G = -sign(q') k sqrt((L a + g sin q)^2 + P^2).  Its residual increases strictly in a
+    (slope >= I - k L > 0 since rho < L), so the root is unique; it is the root of the squared
+    (quadratic) equation on which I a + G has the sign of -q'.
     """
     rad = friction_circle_radius(params) if radius is None else radius
-    res = _compiled("fc_residual", "mpmath")
-    pv = [params[str(sym)] for sym in _PARAMS]
     with mpmath.workdps(dps):
-        args = [mpmath.mpf(v) for v in pv]
-        f = lambda a: res(mpmath.mpf(q), mpmath.mpf(qd), a, mpmath.mpf(rad), *args)[0]  # noqa: E731
-        I = mpmath.mpf(params["m"]) * mpmath.mpf(params["L"]) ** 2 + mpmath.mpf(params["J"])
-        a0 = -mpmath.mpf(params["m"] * params["g"] * params["L"]) * mpmath.sin(q) / I
-        span = abs(a0) + mpmath.mpf(params["m"] * params["L"]) * (abs(mpmath.mpf(qd)) ** 2 * params["L"]
-                                                                   + params["g"]) * rad / I * 4 + 1
-        a = mpmath.findroot(f, (a0 - span, a0 + span), solver="anderson")
-        return a
+        mp = {key: mpmath.mpf(params[key]) for key in ("m", "J", "L", "g")}
+        qm, qdm, kk = mpmath.mpf(q), mpmath.mpf(qd), mpmath.mpf(rad) * mp["m"]
+        I = mp["m"] * mp["L"] ** 2 + mp["J"]
+        G = mp["m"] * mp["g"] * mp["L"] * mpmath.sin(qm)
+        gs = mp["g"] * mpmath.sin(qm)
+        P = mp["L"] * qdm**2 + mp["g"] * mpmath.cos(qm)
+        sgn = mpmath.sign(qdm)
+        if sgn == 0:
+            return -G / I
+        a2 = I**2 - kk**2 * mp["L"] ** 2
+        a1 = 2 * I * G - 2 * kk**2 * mp["L"] * gs
+        a0 = G**2 - kk**2 * (gs**2 + P**2)
+        disc = mpmath.sqrt(a1**2 - 4 * a2 * a0)
+        roots = [(-a1 + disc) / (2 * a2), (-a1 - disc) / (2 * a2)]
+        residual = lambda a: I * a + G + sgn * kk * mpmath.sqrt((mp["L"] * a + gs) ** 2 + P**2)  # noqa: E731
+        return min(roots, key=lambda a: abs(residual(a)))
 
 
 def energy(q1: float, q2: float, q1d: float, q2d: float, params: Mapping[str, float], dps: int | None = None) -> tuple:

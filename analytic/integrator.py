@@ -12,8 +12,11 @@ the same error estimate and step-size control) inside numba, together with:
   ``g(u(t)) = 0`` on the dense output with Brent's method to the round-off limit
   of t, so a mode switch is found where it happens, not at the end of a step.
 
-A right-hand side is a jitted ``rhs(t, y, p, dy)`` writing ``dy``; events are one
-jitted ``events(t, y, p, g)`` writing ``g`` (one value per event).  An event fires
+Models are selected by an integer ``kind`` (`analytic.kernels`), whose jitted
+``rhs(kind, t, y, p, dy)`` writes ``dy`` and ``events(kind, t, y, p, g)`` writes one value
+per event into ``g``.  (Passing the functions themselves would defeat numba's on-disk
+cache, whose index keys a function argument by its address: every process would
+recompile.)  An event fires
 when ``g[i]`` crosses zero in the direction ``direction[i]`` (+1 rising, -1
 falling, 0 either); a start exactly on ``g = 0`` does not fire.  Every event is
 terminal: the caller decides what happens next (a new mode, a stop).
@@ -24,6 +27,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 from scipy.integrate._ivp import dop853_coefficients as _dop
+
+from . import kernels
 
 N_STAGES = _dop.N_STAGES
 A = np.ascontiguousarray(_dop.A, dtype=np.float64)
@@ -47,7 +52,7 @@ SAFETY, MIN_FACTOR, MAX_FACTOR, ERR_EXP = 0.9, 0.2, 10.0, -1.0 / 8.0
 
 
 @njit(cache=True)
-def _rk_step(rhs, t, y, f, h, p, K, ytmp):
+def _rk_step(kind, t, y, f, h, p, K, ytmp):
     """One DOP853 step: fills K[0..12], returns y_new (K[12] = f(t+h, y_new))."""
     n = y.size
     K[0, :] = f
@@ -57,14 +62,14 @@ def _rk_step(rhs, t, y, f, h, p, K, ytmp):
             for k in range(s):
                 acc += A[s, k] * K[k, j]
             ytmp[j] = y[j] + h * acc
-        rhs(t + C[s] * h, ytmp, p, K[s])
+        kernels.rhs(kind, t + C[s] * h, ytmp, p, K[s])
     y_new = np.empty(n)
     for j in range(n):
         acc = 0.0
         for k in range(N_STAGES):
             acc += B[k] * K[k, j]
         y_new[j] = y[j] + h * acc
-    rhs(t + h, y_new, p, K[N_STAGES])
+    kernels.rhs(kind, t + h, y_new, p, K[N_STAGES])
     return y_new
 
 
@@ -87,7 +92,7 @@ def _error_norm(K, h, scale):
 
 
 @njit(cache=True)
-def _dense_coefficients(rhs, t, y, y_new, f_new, h, p, K, F, ytmp):
+def _dense_coefficients(kind, t, y, y_new, f_new, h, p, K, F, ytmp):
     """Extra stages 13-15 and the interpolant coefficients F (scipy's Dop853DenseOutput)."""
     n = y.size
     for s in range(N_STAGES + 1, N_EXT):
@@ -96,7 +101,7 @@ def _dense_coefficients(rhs, t, y, y_new, f_new, h, p, K, F, ytmp):
             for k in range(s):
                 acc += A[s, k] * K[k, j]
             ytmp[j] = y[j] + h * acc
-        rhs(t + C[s] * h, ytmp, p, K[s])
+        kernels.rhs(kind, t + C[s] * h, ytmp, p, K[s])
     for j in range(n):
         dy = y_new[j] - y[j]
         F[0, j] = dy
@@ -125,13 +130,13 @@ def _interp(F, y_old, x, out):
 
 
 @njit(cache=True)
-def _event_value(events, t, y, p, g, i):
-    events(t, y, p, g)
+def _event_value(kind, t, y, p, g, i):
+    kernels.events(kind, t, y, p, g)
     return g[i]
 
 
 @njit(cache=True)
-def _locate(events, p, F, t0, h, y_old, i, ga, gb, g, ybuf):
+def _locate(kind, p, F, t0, h, y_old, i, ga, gb, g, ybuf):
     """Brent's method for g_i(t) = 0 on the dense output, t in [t0, t0 + h]."""
     a, b = 0.0, 1.0
     fa, fb = ga, gb
@@ -177,7 +182,7 @@ def _locate(events, p, F, t0, h, y_old, i, ga, gb, g, ybuf):
         else:
             b += tol if m > 0 else -tol
         _interp(F, y_old, b, ybuf)
-        fb = _event_value(events, t0 + b * h, ybuf, p, g, i)
+        fb = _event_value(kind, t0 + b * h, ybuf, p, g, i)
     # return the bracket end on the far side of the root, so the event has fired there
     return b if fb * ga <= 0.0 else c
 
@@ -196,7 +201,7 @@ def _crossed(g_old, g_new, direction):
 
 
 @njit(cache=True)
-def integrate(rhs, events, direction, t0, y0, t_end, p, rtol, atol, h0, grid, gi, out_y, sol_t, sol_y, si, max_steps):
+def integrate(kind, direction, t0, y0, t_end, p, rtol, atol, h0, grid, gi, out_y, sol_t, sol_y, si, max_steps):
     """Integrate from (t0, y0) until t_end or the first event.
 
     Fills ``out_y[k]`` for the grid times ``t0 <= grid[k] < t_stop`` starting at index
@@ -216,9 +221,9 @@ def integrate(rhs, events, direction, t0, y0, t_end, p, rtol, atol, h0, grid, gi
     t = t0
     y = y0.copy()
     f = np.empty(n)
-    rhs(t, y, p, f)
+    kernels.rhs(kind, t, y, p, f)
     n_rhs = 1
-    events(t, y, p, g_old)
+    kernels.events(kind, t, y, p, g_old)
     h_abs = h0
     if h_abs <= 0.0:  # Hairer & Wanner's starting step, as in scipy
         d0 = 0.0
@@ -247,7 +252,7 @@ def integrate(rhs, events, direction, t0, y0, t_end, p, rtol, atol, h0, grid, gi
                 return STEP_TOO_SMALL, t, y, -1, gi, si, h_abs, n_steps, n_rhs
             t_new = min(t + h_abs, t_end)
             h = t_new - t
-            y_new = _rk_step(rhs, t, y, f, h, p, K, ytmp)
+            y_new = _rk_step(kind, t, y, f, h, p, K, ytmp)
             n_rhs += N_STAGES
             finite = True
             for j in range(n):
@@ -271,7 +276,7 @@ def integrate(rhs, events, direction, t0, y0, t_end, p, rtol, atol, h0, grid, gi
             rejected = True
         n_steps += 1
         f_new = K[N_STAGES].copy()
-        events(t_new, y_new, p, g_new)
+        kernels.events(kind, t_new, y_new, p, g_new)
         # earliest event in this step
         hit = -1
         x_hit = 2.0
@@ -279,17 +284,17 @@ def integrate(rhs, events, direction, t0, y0, t_end, p, rtol, atol, h0, grid, gi
         for i in range(n_ev):
             if _crossed(g_old[i], g_new[i], direction[i]):
                 if not dense_ready:
-                    _dense_coefficients(rhs, t, y, y_new, f_new, h, p, K, F, ytmp)
+                    _dense_coefficients(kind, t, y, y_new, f_new, h, p, K, F, ytmp)
                     n_rhs += N_EXT - N_STAGES - 1
                     dense_ready = True
-                x = _locate(events, p, F, t, h, y, i, g_old[i], g_new[i], gtmp, ybuf)
+                x = _locate(kind, p, F, t, h, y, i, g_old[i], g_new[i], gtmp, ybuf)
                 if x < x_hit:
                     x_hit = x
                     hit = i
         t_stop = t_new if hit < 0 else t + x_hit * h
         if gi < grid.size and grid[gi] < t_stop:
             if not dense_ready:
-                _dense_coefficients(rhs, t, y, y_new, f_new, h, p, K, F, ytmp)
+                _dense_coefficients(kind, t, y, y_new, f_new, h, p, K, F, ytmp)
                 n_rhs += N_EXT - N_STAGES - 1
                 dense_ready = True
             while gi < grid.size and grid[gi] < t_stop:

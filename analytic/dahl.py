@@ -1,0 +1,67 @@
+"""Dahl friction (Eqs. 11-12): a retarding torque tau with its own first-order law.
+
+    (m L^2 + J) q'' + m g L sin q = -tau                         (11)
+    tau' = gamma q' (1 - (tau / tau_s) sgn q')^2                  (12)
+
+Eq. 12 is read as printed (Dahl's exponent-2 law, without the extra sign factor of
+Dahl's general form: for |tau| <= tau_s both agree).  Stiffness: d(tau')/d(tau) =
+-2 gamma |q'| (1 - tau sgn q' / tau_s) / tau_s reaches ~1e5 1/s in the paper case only
+for a few milliseconds after each reversal, and the bristle mode
+sqrt(gamma / (m L^2 + J)) is ~94 rad/s; the benchmark (tests/benchmarks/README.md)
+measures DOP853 against scipy's implicit Radau and BDF on it and shows the
+explicit method needs fewer right-hand-side calls at rtol 1e-10, so the compiled DOP853
+is used, with a segment boundary at every reversal of q' (where Eq. 12 is not smooth).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from . import kernels, one_angle
+from .case import Case
+
+DESCRIPTION = "Dahl friction torque (Eqs. 11-12), one angle"
+
+
+def params(case: Case) -> np.ndarray:
+    """[m L^2 + J, m g L, gamma, tau_s, m, L, g, sign of q']."""
+    m, L = case.mass, case.arm_length
+    return np.array([case.pivot_inertia, case.weight * L, case.dahl_stiffness, case.dahl_saturation_torque,
+                     m, L, case.gravity, 0.0])
+
+
+@njit(cache=True)
+def rhs_values(q, qd, tau, p):
+    """(q'', tau') of Eqs. 11-12 with sgn q' = p[7] (the segment's direction)."""
+    qdd = (-p[1] * np.sin(q) - tau) / p[0]
+    u = 1.0 - tau / p[3] * p[7]
+    return qdd, p[2] * qd * u * u
+
+
+@njit(cache=True)
+def rhs(t, y, p, dy):
+    qdd, taud = rhs_values(y[0], y[1], y[2], p)
+    dy[0] = y[1]
+    dy[1] = qdd
+    dy[2] = taud
+    dy[3] = -y[2] * y[1]
+
+
+@njit(cache=True)
+def events(t, y, p, g):
+    g[0] = y[1]
+    g[1] = 1.0
+
+
+def _outputs(y, p):
+    qdd = (-p[1] * np.sin(y[:, 0]) - y[:, 2]) / p[0]
+    return one_angle.pin_load(y[:, 0], y[:, 1], qdd, p[4], p[5], p[6]), y[:, 2]
+
+
+def simulate(case: Case, t_end: float = 15.0, sample_dt: float | None = 1e-4, rtol: float = 1e-10,
+             atol: float | None = None, tau_initial: float = 0.0, progress=None):
+    """Run Eqs. 11-12 from the case's q2 initial state with tau(0) = `tau_initial` (N m)."""
+    return one_angle.run("dahl", case, kernels.DAHL, params(case), [tau_initial], _outputs,
+                         lambda y, p: False, t_end=t_end, sample_dt=sample_dt, rtol=rtol, atol=atol,
+                         options={"tau_initial": tau_initial})

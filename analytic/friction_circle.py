@@ -1,0 +1,87 @@
+"""The friction circle (Eqs. 13-14): friction torque mu_k r |R| about the journal centre,
+R being the resultant of the gravity and inertia forces on the pendulum (Eq. 13):
+
+    (m L^2 + J) q'' + m g L sin q
+        + mu_k r m [(L q'' + g sin q)^2 + (L q'^2 + g cos q)^2]^(1/2) sgn q' = 0    (14)
+
+Eq. 14 is implicit in q''.  f(a) = (m L^2 + J) a + m g L sin q + k |R|(a), k = mu_k r sgn q',
+is strictly increasing (|k| m L < m L^2 + J), so it has one root, found by Newton's
+method to round-off.  Stuck state: at q' = 0 the pendulum stays at rest if the
+friction can hold it, m g L |sin q| <= mu_k r m g (|R| = m g at rest), and then for
+ever, since nothing else acts.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from . import kernels, one_angle
+from .case import Case
+
+DESCRIPTION = "Friction circle, radius mu_k r (Eqs. 13-14), implicit in q'', one angle"
+
+
+def params(case: Case) -> np.ndarray:
+    """[m L^2 + J, m, L, g, mu_k, r, sign of q']."""
+    return np.array([case.pivot_inertia, case.mass, case.arm_length, case.gravity, case.mu_kinetic,
+                     case.journal_radius, 0.0])
+
+
+@njit(cache=True)
+def accel(q, qd, p):
+    """q'' solving Eq. 14 with sgn q' = p[6] (Newton on the monotone residual)."""
+    I, m, L, g, mu, r, s = p[0], p[1], p[2], p[3], p[4], p[5], p[6]
+    k = mu * r * m * s
+    gs = g * np.sin(q)
+    y = L * qd * qd + g * np.cos(q)
+    a = -(m * L * gs + k * np.sqrt(gs * gs + y * y)) / I
+    for _ in range(50):
+        x = L * a + gs
+        rr = np.sqrt(x * x + y * y)
+        f = I * a + m * L * gs + k * rr
+        step = f / (I + (k * L * x / rr if rr > 0 else 0.0))
+        a -= step
+        if abs(step) <= 1e-15 * (abs(a) + 1e-300):
+            break
+    return a
+
+
+@njit(cache=True)
+def rhs(t, y, p, dy):
+    a = accel(y[0], y[1], p)
+    dy[0] = y[1]
+    dy[1] = a
+    dy[2] = -one_angle.pin_load(y[0], y[1], a, p[1], p[2], p[3]) * p[4] * p[5] * abs(y[1])
+
+
+@njit(cache=True)
+def events(t, y, p, g):
+    g[0] = y[1]
+    g[1] = 1.0
+
+
+@njit(cache=True)
+def _loads(y, p):
+    load = np.empty(y.shape[0])
+    pp = p.copy()
+    for i in range(y.shape[0]):
+        pp[6] = np.sign(y[i, 1])
+        load[i] = one_angle.pin_load(y[i, 0], y[i, 1], accel(y[i, 0], y[i, 1], pp), p[1], p[2], p[3])
+    return load
+
+
+def _outputs(y, p):
+    load = _loads(y, p)
+    return load, p[4] * p[5] * load
+
+
+def _stays_stuck(y, p) -> bool:
+    return p[2] * abs(np.sin(y[0])) <= p[4] * p[5]
+
+
+def simulate(case: Case, t_end: float = 15.0, sample_dt: float | None = 1e-4, rtol: float = 1e-10,
+             atol: float | None = None, progress=None):
+    """Run Eq. 14 from the case's q2 initial state."""
+    return one_angle.run("friction-circle", case, kernels.FRICTION_CIRCLE, params(case), [], _outputs, _stays_stuck,
+                         t_end=t_end, sample_dt=sample_dt, rtol=rtol, atol=atol)

@@ -1,0 +1,109 @@
+"""Viscous bearing friction: the power law of Eqs. 15-16 and its k = 1 limit, Eq. 17.
+
+    (m L^2 + J) q'' + (R/(R-r))^(2k-1) (eta w d |q'| / N)^k N r sgn q' + m g L sin q = 0   (15)
+    N = m (L q'^2 + g cos q)                                                             (16)
+    (m L^2 + J) q'' + c q' + m g L sin q = 0                                              (17)
+
+Eq. 15 leaves quantities undefined; the choices (EQUATIONS.md) are: eta is the
+lubricant's dynamic viscosity (the paper's "kinematic viscosity" nu would leave the
+group eta w d q'/N with units), w the bearing width, d = 2 r the journal diameter,
+and |q'|^k (a power of a negative rate is not real).  At k = 1 Eq. 15 is Eq. 17 with
+c = eta w d r R/(R-r); the paper case's lubricant is chosen so that this c is the
+paper's c = 0.5 lbf in s.  A bearing load N <= 0 (Eq. 16) ends the run.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from . import kernels, one_angle
+from .case import Case
+
+DESCRIPTION_LINEAR = "Linear viscous friction c q' (Eq. 17), one angle"
+DESCRIPTION_POWER = "Power-law viscous friction (Eqs. 15-16), one angle"
+
+
+def params(case: Case, exponent: float | None = None) -> np.ndarray:
+    """[m L^2 + J, m g L, m, L, g, A, k, c, sign of q'], torque = A |q'|^k N^(1-k) sgn q'."""
+    k = case.viscous_exponent if exponent is None else exponent
+    r, R = case.journal_radius, case.bearing_radius
+    A = (R / (R - r)) ** (2 * k - 1) * r * (case.lubricant_viscosity * case.bearing_width * 2 * r) ** k
+    return np.array([case.pivot_inertia, case.weight * case.arm_length, case.mass, case.arm_length, case.gravity,
+                     A, k, case.viscous_coefficient, 0.0])
+
+
+def equivalent_linear_coefficient(case: Case) -> float:
+    """c of Eq. 17 that Eq. 15 reduces to at k = 1: eta w d r R/(R-r), N m s/rad."""
+    r, R = case.journal_radius, case.bearing_radius
+    return case.lubricant_viscosity * case.bearing_width * 2 * r * r * R / (R - r)
+
+
+@njit(cache=True)
+def power_law_torque(q, qd, p):
+    """Friction torque of Eq. 15 (with N of Eq. 16), N m."""
+    N = p[2] * (p[3] * qd * qd + p[4] * np.cos(q))
+    if qd == 0.0:
+        return 0.0
+    return p[5] * abs(qd) ** p[6] * N ** (1.0 - p[6]) * np.sign(qd)
+
+
+@njit(cache=True)
+def rhs_power(t, y, p, dy):
+    tau = power_law_torque(y[0], y[1], p)
+    dy[0] = y[1]
+    dy[1] = (-p[1] * np.sin(y[0]) - tau) / p[0]
+    dy[2] = -tau * y[1]
+
+
+@njit(cache=True)
+def rhs_linear(t, y, p, dy):
+    tau = p[7] * y[1]
+    dy[0] = y[1]
+    dy[1] = (-p[1] * np.sin(y[0]) - tau) / p[0]
+    dy[2] = -tau * y[1]
+
+
+@njit(cache=True)
+def events(t, y, p, g):
+    g[0] = y[1]
+    g[1] = p[2] * (p[3] * y[1] * y[1] + p[4] * np.cos(y[0]))
+
+
+def _load(y, p):
+    return p[2] * (p[3] * y[:, 1] ** 2 + p[4] * np.cos(y[:, 0]))
+
+
+def _outputs_linear(y, p):
+    return _load(y, p), p[7] * y[:, 1]
+
+
+@njit(cache=True)
+def _torques(y, p):
+    out = np.empty(y.shape[0])
+    for i in range(y.shape[0]):
+        out[i] = power_law_torque(y[i, 0], y[i, 1], p)
+    return out
+
+
+def _outputs_power(y, p):
+    return _load(y, p), _torques(y, p)
+
+
+def _never_stuck(y, p) -> bool:
+    return False
+
+
+def simulate_linear(case: Case, t_end: float = 15.0, sample_dt: float | None = 1e-4, rtol: float = 1e-10,
+                    atol: float | None = None, progress=None):
+    """Run Eq. 17 with c = case.viscous_coefficient."""
+    return one_angle.run("viscous", case, kernels.VISCOUS_LINEAR, params(case), [], _outputs_linear, _never_stuck,
+                         t_end=t_end, sample_dt=sample_dt, rtol=rtol, atol=atol)
+
+
+def simulate_power_law(case: Case, t_end: float = 15.0, sample_dt: float | None = 1e-4, rtol: float = 1e-10,
+                       atol: float | None = None, exponent: float | None = None, progress=None):
+    """Run Eqs. 15-16 with k = `exponent` (default case.viscous_exponent)."""
+    p = params(case, exponent)
+    return one_angle.run("viscous-power", case, kernels.VISCOUS_POWER, p, [], _outputs_power, _never_stuck,
+                         t_end=t_end, sample_dt=sample_dt, rtol=rtol, atol=atol, options={"exponent": float(p[6])})
