@@ -1,0 +1,129 @@
+"""The ``bearing-crosscheck`` command line.
+
+Exit codes: 0 success, 1 a run failed or a check did not pass, 2 bad input (one line
+on stderr, no traceback).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+from typing import Sequence
+
+from analytic.errors import BearingError, SimulationError
+
+
+def _overrides(pairs: Sequence[str]) -> dict[str, str]:
+    out = {}
+    for pair in pairs:
+        key, sep, value = pair.partition("=")
+        if not sep or not key.strip():
+            raise BearingError(f"--set {pair!r}: expected KEY=VALUE, e.g. --set \"bearing_radius=1.01 in\"")
+        value = value.strip()
+        try:
+            out[key.strip()] = float(value)
+        except ValueError:
+            out[key.strip()] = value
+    return out
+
+
+def _progress_bar(label: str):
+    from tqdm import tqdm
+
+    bar = tqdm(total=100, desc=label, unit="%", file=sys.stderr, disable=None, leave=False,
+               bar_format="{desc}: {percentage:3.0f}%|{bar}| t={postfix}")
+
+    def update(t: float, t_end: float) -> None:
+        bar.n = int(100 * t / t_end)
+        bar.set_postfix_str(f"{t:.2f}/{t_end:g} s", refresh=True)
+
+    return bar, update
+
+
+def cmd_models(args) -> int:
+    from . import registry
+
+    rows = registry.describe()
+    width = max(len(r["name"]) for r in rows)
+    for r in rows:
+        print(f"{r['name']:<{width}}  {r['kind']:<6}  {r['available']:<4}  {r['description']}")
+    return 0
+
+
+def cmd_simulate(args) -> int:
+    from . import plotting, registry
+    from .units import load_case
+
+    case = load_case(args.case, **_overrides(args.set))
+    sim = registry.get(args.model)
+    options = {"sample_dt": args.sample_dt}
+    if registry.kind(args.model) == "engine":
+        bar, options["progress"] = _progress_bar(args.model)
+    else:
+        bar = None
+    registry.check_options(sim, options)
+    try:
+        tr = sim.simulate(case, t_end=args.t_end, **options)
+    finally:
+        if bar is not None:
+            bar.close()
+    n_phases = len(tr.phase_intervals())
+    counts = {p: sum(1 for q, *_ in tr.phase_intervals() if q == p) for p in ("sliding", "rolling", "transition")}
+    import numpy as np
+
+    q1 = "n/a" if np.isnan(tr.q1[-1]) else f"{np.degrees(tr.q1[-1]):.4f} deg"
+    print(f"{tr.source} on case {case.name!r}, t_end = {args.t_end:g} s: {tr.meta.get('message', '')}")
+    print(f"  final q1 = {q1}, q2 = {np.degrees(tr.q2[-1]):.4f} deg, q2' = {np.degrees(tr.q2dot[-1]):.4f} deg/s")
+    print(f"  phases: {n_phases} ({', '.join(f'{k} {v}' for k, v in counts.items())}); "
+          f"{len(tr.meta.get('events', []))} events; {len(tr)} samples; wall time {tr.meta['wall_time']:.3f} s")
+    if args.output:
+        tr.to_csv(args.output)
+        print(f"  trajectory written to {args.output}")
+    if args.plot:
+        fig = plotting.paper_figure_2(tr) if tr.meta.get("capabilities", {}).get("two_angles", True) and not np.all(np.isnan(tr.q1)) else plotting.paper_figure_3([tr])
+        Path(args.plot).parent.mkdir(parents=True, exist_ok=True)
+        plotting.save(fig, args.plot)
+        print(f"  figure written to {args.plot}")
+    return 0 if tr.meta.get("status", 0) == 0 else 1
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="bearing-crosscheck", description=__doc__.splitlines()[0].strip("`. "))
+    sub = parser.add_subparsers(dest="command", required=True)
+    sub.add_parser("models", help="list every model and engine, and whether it is available").set_defaults(func=cmd_models)
+
+    p = sub.add_parser("simulate", help="run one model or engine and write its trajectory")
+    p.add_argument("model", help="model or engine name (see `bearing-crosscheck models`)")
+    _case_args(p)
+    p.add_argument("--t-end", type=float, default=15.0, help="simulated time, s (default 15)")
+    p.add_argument("--sample-dt", type=float, default=1e-4, help="output sampling step, s (default 1e-4)")
+    p.add_argument("-o", "--output", help="write the trajectory as CSV")
+    p.add_argument("--plot", help="write a figure (PNG): paper Fig. 2 for two-angle models, Fig. 3 otherwise")
+    p.set_defaults(func=cmd_simulate)
+    return parser
+
+
+def _case_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--case", default="paper", help="built-in case name or path to a case .toml (default paper)")
+    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a case key (\"bearing_radius=1.01 in\") or an engine setting (pymunk-ring.dt=1e-4)")
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except SimulationError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 1
+    except BearingError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,123 @@
+"""Every model and engine by name, resolved lazily.
+
+`analytic.MODELS` and `engines.ENGINES` list names as strings; nothing heavy is
+imported until a name is used, so a missing engine package breaks that engine only,
+with a one-line `EngineUnavailable` that says how to install it.
+"""
+
+from __future__ import annotations
+
+import difflib
+import importlib
+import importlib.util
+import inspect
+from dataclasses import dataclass
+from functools import lru_cache
+from typing import Any, Callable
+
+from analytic import MODELS
+from analytic.case import Case
+from analytic.errors import CaseError, EngineUnavailable, UnknownModel
+from analytic.model_run import library_versions
+from analytic.trajectory import Trajectory
+from engines import ENGINES, REQUIRES
+from engines.base import Capabilities
+
+REFERENCE_CAPABILITIES = Capabilities(static_and_kinetic_friction=True, exact_bore_geometry=True, contact="rigid")
+
+
+@dataclass(frozen=True)
+class AnalyticModel:
+    """A reference model seen through the same interface as an engine adapter."""
+
+    name: str
+    description: str
+    run: Callable[..., Trajectory]
+    capabilities: Capabilities = REFERENCE_CAPABILITIES
+
+    def versions(self) -> dict[str, str]:
+        return library_versions("numpy", "scipy", "numba")
+
+    def aligned_case(self, case: Case) -> Case:
+        return case
+
+    def alignment_notes(self, case: Case) -> list[str]:
+        return []
+
+    def simulate(self, case: Case, t_end: float = 15.0, **options: Any) -> Trajectory:
+        return self.run(case, t_end=t_end, **options)
+
+
+def names() -> list[str]:
+    """All model and engine names, models first."""
+    return list(MODELS) + list(ENGINES)
+
+
+def kind(name: str) -> str:
+    """``"model"`` or ``"engine"``."""
+    _check_name(name)
+    return "model" if name in MODELS else "engine"
+
+
+def _check_name(name: str) -> None:
+    if name not in MODELS and name not in ENGINES:
+        hint = difflib.get_close_matches(name, names(), n=1)
+        raise UnknownModel(f"unknown model {name!r}" + (f"; did you mean {hint[0]!r}?" if hint else "")
+                           + f"; known: {', '.join(names())}")
+
+
+def unavailable_reason(name: str) -> str | None:
+    """None if `name` can run here, else why not (one line)."""
+    _check_name(name)
+    if name in ENGINES:
+        package, install = REQUIRES[name]
+        if importlib.util.find_spec(package) is None:
+            return f"{name}: engine package {package!r} is not installed; {install}"
+    return None
+
+
+@lru_cache(maxsize=None)
+def get(name: str):
+    """The simulator object for `name` (raises UnknownModel or EngineUnavailable)."""
+    reason = unavailable_reason(name)
+    if reason:
+        raise EngineUnavailable(reason)
+    if name in MODELS:
+        target, description_attr = MODELS[name]
+        module_name, func = target.split(":")
+        module = importlib.import_module(module_name)
+        return AnalyticModel(name, getattr(module, description_attr), getattr(module, func))
+    module_name, cls = ENGINES[name].split(":")
+    try:
+        module = importlib.import_module(module_name)
+    except ImportError as exc:
+        raise EngineUnavailable(f"{name}: cannot import its engine ({exc}); {REQUIRES[name][1]}") from None
+    return getattr(module, cls)()
+
+
+def available() -> list[str]:
+    """Names that can run on this machine."""
+    return [n for n in names() if unavailable_reason(n) is None]
+
+
+def describe() -> list[dict[str, str]]:
+    """One row per model and engine: name, kind, description, status."""
+    rows = []
+    for name in names():
+        reason = unavailable_reason(name)
+        description = get(name).description if reason is None else ""
+        rows.append({"name": name, "kind": kind(name), "description": description,
+                     "available": "yes" if reason is None else f"no: {reason.split('; ', 1)[-1]}"})
+    return rows
+
+
+def check_options(sim, options: dict[str, Any]) -> None:
+    """Unknown keyword options name themselves in a one-line error."""
+    run = sim.run if isinstance(sim, AnalyticModel) else sim.simulate
+    params = inspect.signature(run).parameters
+    if any(p.kind is p.VAR_KEYWORD for p in params.values()) and not isinstance(sim, AnalyticModel):
+        return  # engines take their settings as keywords and check them themselves
+    allowed = [p for p in params if p not in ("case", "self")]
+    for key in options:
+        if key not in params:
+            raise CaseError(key, f"not an option of {sim.name}; options: {', '.join(allowed)}")

@@ -1,0 +1,165 @@
+"""Case files: TOML with units, read once with pint into an SI `Case`.
+
+Dimensional values are strings with units (``"1.002 in"``, ``"10 lbf"``,
+``"1 lbf*in*s**2"``, ``"45 deg"``); dimensionless ones may be plain numbers.  Tables
+group keys for readability only: key names are flat and unique.  The
+``[engines.<name>]`` tables hold engine-native numerical settings, converted to SI
+magnitudes where they carry units.  Every problem is reported as a one-line
+`CaseError` naming the field.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+import tomllib
+from functools import lru_cache
+from pathlib import Path
+from typing import Any, Mapping
+
+from analytic.case import DIMENSIONS, Case
+from analytic.errors import CaseError
+
+CASES_DIR = Path(__file__).parent / "cases"
+_META_KEYS = ("name", "source")
+
+
+@lru_cache(maxsize=1)
+def registry():
+    """The pint unit registry (created on first use: pint is slow to start)."""
+    import pint
+
+    return pint.UnitRegistry()
+
+
+def builtin_cases() -> list[str]:
+    """Names of the case files shipped in comparisons/cases/."""
+    return sorted(p.stem for p in CASES_DIR.glob("*.toml"))
+
+
+def to_si(key: str, value: Any, dimension: str | None, unit: str | None) -> float:
+    """One value to an SI float, checked against `dimension` (None: any dimension)."""
+    if isinstance(value, bool):
+        raise CaseError(key, f"expected a number or a quantity string, got {value!r}")
+    if isinstance(value, (int, float)):
+        if dimension not in (None, ""):
+            raise CaseError(key, f"{value!r} needs a unit, e.g. \"{value} {_example_unit(unit)}\"")
+        return float(value)
+    ureg = registry()
+    if hasattr(value, "dimensionality"):  # a pint Quantity passed from Python
+        quantity = value
+    elif isinstance(value, str):
+        try:
+            quantity = ureg.Quantity(value.strip())
+        except Exception as exc:  # pint raises several types for bad strings
+            raise CaseError(key, f"cannot read {value!r} as a quantity ({type(exc).__name__}); write e.g. \"1.5 {_example_unit(unit)}\"") from None
+    else:
+        raise CaseError(key, f"expected a number or a quantity string, got {type(value).__name__}")
+    if not isinstance(quantity, ureg.Quantity):
+        quantity = ureg.Quantity(float(quantity))
+    if dimension is not None:
+        expected = ureg.Quantity(1, unit)
+        if quantity.dimensionality != expected.dimensionality:
+            raise CaseError(key, f"{value!r} has dimension {quantity.dimensionality}, expected {expected.dimensionality} (e.g. {_example_unit(unit)})")
+        magnitude = quantity.to(unit).magnitude
+    else:
+        magnitude = quantity.to_base_units().magnitude
+    try:
+        magnitude = float(magnitude)
+    except (TypeError, ValueError):
+        raise CaseError(key, f"{value!r} is not a single number") from None
+    if not math.isfinite(magnitude):
+        raise CaseError(key, f"must be finite, got {value!r}")
+    return magnitude
+
+
+def _example_unit(unit: str | None) -> str:
+    return {"m": "in", "N": "lbf", "m/s**2": "m/s**2", "kg*m**2": "lbf*in*s**2", "m/s": "in/s", "rad": "deg",
+            "rad/s": "rad/s", "N*m": "in*lbf", "N*m/rad": "in*lbf/rad", "N*m*s/rad": "lbf*in*s/rad",
+            "Pa*s": "Pa*s"}.get(unit or "", unit or "")
+
+
+def flatten(data: Mapping[str, Any], where: str) -> tuple[dict[str, Any], dict[str, dict[str, Any]]]:
+    """Flat case keys and the engines tables of a parsed TOML document."""
+    flat: dict[str, Any] = {}
+    engines: dict[str, dict[str, Any]] = {}
+    for key, value in data.items():
+        if key == "engines":
+            if not isinstance(value, dict) or not all(isinstance(v, dict) for v in value.values()):
+                raise CaseError("engines", "expected [engines.<name>] tables of settings")
+            engines = {name: dict(table) for name, table in value.items()}
+        elif isinstance(value, dict):
+            for sub, v in value.items():
+                if isinstance(v, dict):
+                    raise CaseError(f"{key}.{sub}", "tables nest one level only; case keys are flat")
+                if sub in flat:
+                    raise CaseError(sub, f"given twice in {where}")
+                flat[sub] = v
+        else:
+            if key in flat:
+                raise CaseError(key, f"given twice in {where}")
+            flat[key] = value
+    return flat, engines
+
+
+def build_case(flat: Mapping[str, Any], engines: Mapping[str, Mapping[str, Any]], name: str) -> Case:
+    """Check keys, convert values and build the validated `Case`."""
+    known = set(DIMENSIONS) | set(_META_KEYS)
+    for key in flat:
+        if key not in known:
+            hint = difflib.get_close_matches(key, sorted(known), n=1)
+            raise CaseError(key, "unknown case key" + (f"; did you mean {hint[0]!r}?" if hint else ""))
+    missing = [k for k in DIMENSIONS if k not in flat]
+    if missing:
+        raise CaseError(missing[0], f"missing (a case needs all of: {', '.join(DIMENSIONS)})")
+    values = {key: to_si(key, flat[key], *DIMENSIONS[key]) for key in DIMENSIONS}
+    settings = {
+        engine: {k: (v if isinstance(v, bool) else to_si(f"engines.{engine}.{k}", v, None, None)) for k, v in table.items()}
+        for engine, table in engines.items()
+    }
+    try:
+        return Case(**values, name=str(flat.get("name", name)), source=str(flat.get("source", "")), engines=settings)
+    except CaseError as exc:
+        given = flat.get(exc.field)
+        raise CaseError(exc.field, f"{str(exc).split(': ', 1)[1]} (given {given!r})") from None
+
+
+def read_case_file(path: Path) -> tuple[dict[str, Any], dict[str, dict[str, Any]]]:
+    """Parse a case file into (flat keys, engines tables)."""
+    try:
+        text = path.read_text()
+    except FileNotFoundError:
+        raise CaseError("case", f"no case file {str(path)!r}; built-in cases: {', '.join(builtin_cases())}") from None
+    except OSError as exc:
+        raise CaseError("case", f"cannot read {str(path)!r}: {exc.strerror}") from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise CaseError("case", f"{path.name} is not valid TOML: {exc}") from None
+    return flatten(data, path.name)
+
+
+def load_case(case: str | Path = "paper", **overrides: Any) -> Case:
+    """A built-in case by name, or a case file by path, with keyword overrides.
+
+    Overrides use the case keys (``bearing_radius="1.01 in"``) or ``"<engine>.<setting>"``
+    for an engine setting (pass those through a dict: ``**{"pymunk-ring.segments": 720}``).
+
+    >>> load_case("paper", bearing_radius="1.01 in").bearing_radius
+    0.025654
+    """
+    path = Path(case)
+    if path.suffix != ".toml" and not path.exists():
+        if str(case) not in builtin_cases():
+            hint = difflib.get_close_matches(str(case), builtin_cases(), n=1)
+            raise CaseError("case", f"unknown case {str(case)!r}" + (f"; did you mean {hint[0]!r}?" if hint else "")
+                            + f"; built-in: {', '.join(builtin_cases())}, or give a path to a .toml file")
+        path = CASES_DIR / f"{case}.toml"
+    flat, engines = read_case_file(path)
+    for key, value in overrides.items():
+        if "." in key:
+            engine, setting = key.split(".", 1)
+            engines.setdefault(engine, {})[setting] = value
+        else:
+            flat[key] = value
+    return build_case(flat, engines, path.stem)
