@@ -200,6 +200,7 @@ def simulate(
     atol: float | None = None,
     eps_limit: bool = False,
     max_events: int = 100_000,
+    event_resolution: float = 1e-4,
     progress=None,
 ) -> Trajectory:
     """Run the hybrid Coulomb model from the case's initial state.
@@ -207,7 +208,9 @@ def simulate(
     ``sample_dt`` gives a uniform grid (plus both sides of every mode switch);
     ``None`` returns the solver's own points.  ``eps_limit=True`` takes eps1 = eps2 = 0
     (rolling starts at exactly zero slip; the transition has zero length).
-    ``max_events`` guards against Zeno-like chattering.
+    ``max_events`` guards against Zeno-like chattering.  Event functions are checked at
+    least every ``event_resolution`` seconds within a step, so that a stick limit crossed
+    and recrossed inside one long rolling step is still found.
     """
     wall0 = time.perf_counter()
     grid = sampling_grid(t_end, sample_dt)
@@ -216,6 +219,8 @@ def simulate(
     atol = rtol * 1e-2 if atol is None else atol
     if not atol > 0:
         raise CaseError("atol", f"must be positive, got {atol!r}")
+    if not event_resolution > 0:
+        raise CaseError("event_resolution", f"must be a positive number of seconds, got {event_resolution!r}")
     eps1 = 0.0 if eps_limit else case.eps_roll
     eps2 = 0.0 if eps_limit else case.eps_slip
     p = np.concatenate([params(case), [eps1, eps2, 0.0, 0.0]])
@@ -265,7 +270,7 @@ def simulate(
         g0 = gi
         code, t_new, y_new, which, gi, si, h, ns, nr = integrator.integrate(
             kernels.COULOMB, _DIRECTIONS[mode], t, y, t_end, p, rtol, atol, h,
-            grid if grid is not None else empty, gi, out_y, sol_t, sol_y, si, 10_000_000)
+            grid if grid is not None else empty, gi, out_y, sol_t, sol_y, si, 10_000_000, event_resolution)
         n_steps += ns
         n_rhs += nr
         out_mode[g0:gi], out_fdir[g0:gi] = mode, fdir
@@ -291,8 +296,9 @@ def simulate(
             status, message = 1, f"contact lost (N = 0) at t = {t:.9g} s"
             break
         if mode == SLIDING or (mode == TRANSITION and which == 2):
-            events.append({"t": t, "kind": "rolling_entry"})
-            projection_loss += _project_to_rolling(case, y) if eps1 > 0 else 0.0
+            removed = _project_to_rolling(case, y) if eps1 > 0 else 0.0
+            projection_loss += removed
+            events.append({"t": t, "kind": "rolling_entry", "energy_removed": removed})
             mode, fdir = enter_contact(t, y)
         elif mode == ROLLING:
             events.append({"t": t, "kind": "rolling_end"})
@@ -330,7 +336,7 @@ def simulate(
         solver={"method": "DOP853 (numba), events on the dense output (Brent)", "rtol": rtol, "atol": atol,
                 "n_steps": n_steps, "n_rhs": n_rhs},
         options={"t_end": t_end, "sample_dt": sample_dt, "eps_limit": eps_limit, "eps_roll": eps1,
-                 "eps_slip": eps2, "max_events": max_events},
+                 "eps_slip": eps2, "max_events": max_events, "event_resolution": event_resolution},
         events=events, status=status, message=message,
         extra={"projection_energy_loss": projection_loss, "n_samples": int(t_s.size)},
     )

@@ -136,9 +136,9 @@ def _event_value(kind, t, y, p, g, i):
 
 
 @njit(cache=True)
-def _locate(kind, p, F, t0, h, y_old, i, ga, gb, g, ybuf):
-    """Brent's method for g_i(t) = 0 on the dense output, t in [t0, t0 + h]."""
-    a, b = 0.0, 1.0
+def _locate(kind, p, F, t0, h, y_old, i, xa, xb, ga, gb, g, ybuf):
+    """Brent's method for g_i(t) = 0 on the dense output, t in [t0 + xa h, t0 + xb h]."""
+    a, b = xa, xb
     fa, fb = ga, gb
     c, fc = a, fa
     d = e = b - a
@@ -201,8 +201,12 @@ def _crossed(g_old, g_new, direction):
 
 
 @njit(cache=True)
-def integrate(kind, direction, t0, y0, t_end, p, rtol, atol, h0, grid, gi, out_y, sol_t, sol_y, si, max_steps):
+def integrate(kind, direction, t0, y0, t_end, p, rtol, atol, h0, grid, gi, out_y, sol_t, sol_y, si, max_steps,
+              event_resolution):
     """Integrate from (t0, y0) until t_end or the first event.
+
+    An event function that crosses zero and returns within less than
+    ``event_resolution`` seconds may be missed; longer excursions are always found.
 
     Fills ``out_y[k]`` for the grid times ``t0 <= grid[k] < t_stop`` starting at index
     ``gi`` (``grid[k] == t_end`` is filled at the end), and appends every accepted step to
@@ -218,6 +222,8 @@ def integrate(kind, direction, t0, y0, t_end, p, rtol, atol, h0, grid, gi, out_y
     g_old = np.empty(n_ev)
     g_new = np.empty(n_ev)
     gtmp = np.empty(n_ev)
+    g_a = np.empty(n_ev)
+    g_b = np.empty(n_ev)
     t = t0
     y = y0.copy()
     f = np.empty(n)
@@ -277,20 +283,38 @@ def integrate(kind, direction, t0, y0, t_end, p, rtol, atol, h0, grid, gi, out_y
         n_steps += 1
         f_new = K[N_STAGES].copy()
         kernels.events(kind, t_new, y_new, p, g_new)
-        # earliest event in this step
+        # earliest event in this step: the step is cut into pieces no longer than
+        # event_resolution and the event functions checked at each cut on the dense
+        # output, so an excursion through zero and back within one long step is found
         hit = -1
         x_hit = 2.0
         dense_ready = False
-        for i in range(n_ev):
-            if _crossed(g_old[i], g_new[i], direction[i]):
-                if not dense_ready:
-                    _dense_coefficients(kind, t, y, y_new, f_new, h, p, K, F, ytmp)
-                    n_rhs += N_EXT - N_STAGES - 1
-                    dense_ready = True
-                x = _locate(kind, p, F, t, h, y, i, g_old[i], g_new[i], gtmp, ybuf)
-                if x < x_hit:
-                    x_hit = x
-                    hit = i
+        n_sub = max(1, int(np.ceil(h / event_resolution)))
+        if n_sub > 1:
+            _dense_coefficients(kind, t, y, y_new, f_new, h, p, K, F, ytmp)
+            n_rhs += N_EXT - N_STAGES - 1
+            dense_ready = True
+        g_a[:] = g_old
+        for k in range(1, n_sub + 1):
+            xb = k / n_sub
+            if k < n_sub:
+                _interp(F, y, xb, ybuf)
+                kernels.events(kind, t + xb * h, ybuf, p, g_b)
+            else:
+                g_b[:] = g_new
+            for i in range(n_ev):
+                if _crossed(g_a[i], g_b[i], direction[i]):
+                    if not dense_ready:
+                        _dense_coefficients(kind, t, y, y_new, f_new, h, p, K, F, ytmp)
+                        n_rhs += N_EXT - N_STAGES - 1
+                        dense_ready = True
+                    x = _locate(kind, p, F, t, h, y, i, (k - 1) / n_sub, xb, g_a[i], g_b[i], gtmp, ybuf)
+                    if x < x_hit:
+                        x_hit = x
+                        hit = i
+            if hit >= 0:
+                break
+            g_a[:] = g_b
         t_stop = t_new if hit < 0 else t + x_hit * h
         if gi < grid.size and grid[gi] < t_stop:
             if not dense_ready:

@@ -48,6 +48,7 @@ def run(
     atol: float | None,
     solver_name: str = "DOP853 (numba)",
     options: dict | None = None,
+    event_resolution: float = 1e-4,
 ) -> Trajectory:
     """Integrate one model; `outputs(y, p) -> (normal_force, friction_torque)` per sample.
 
@@ -97,7 +98,7 @@ def run(
         si += 1
         code, t, y_new, which, gi, si, h, ns, nr = integrator.integrate(
             kind, DIRECTIONS, t, y, t_end, p, rtol, atol, h,
-            grid if grid is not None else empty, gi, out_y, sol_t, sol_y, si, 10_000_000)
+            grid if grid is not None else empty, gi, out_y, sol_t, sol_y, si, 10_000_000, event_resolution)
         y = y_new.copy()
         n_steps += ns
         n_rhs += nr

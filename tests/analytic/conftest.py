@@ -1,0 +1,16 @@
+"""Shared fixtures: the paper case and one cached 15 s Coulomb run (the expensive one)."""
+
+import pytest
+
+from analytic import coulomb
+from analytic.case import PAPER_SI, Case
+
+
+@pytest.fixture(scope="session")
+def paper() -> Case:
+    return Case(**PAPER_SI, name="paper")
+
+
+@pytest.fixture(scope="session")
+def coulomb_15s(paper):
+    return coulomb.simulate(paper, t_end=15.0)

@@ -1,0 +1,148 @@
+"""The hybrid Coulomb reference (Eqs. 1-10): energy balance, symmetry, convergence,
+mode consistency and the paper's qualitative claims."""
+
+import numpy as np
+import pytest
+
+from analytic import coulomb
+from analytic.errors import CaseError, SimulationError
+
+
+def energy_residual(case, tr):
+    """(E(t) - E(0)) - W(t) + projection losses up to t, relative to the energy lost by t_end."""
+    E = coulomb.mechanical_energy(case, tr.q1, tr.q2, tr.q1dot, tr.q2dot)
+    removed = np.zeros(len(tr))
+    for ev in tr.meta["events"]:
+        if ev.get("energy_removed"):
+            # a switch sample pair has the same t: the loss counts from the post-switch sample on
+            idx = np.flatnonzero(tr.t == ev["t"])
+            removed[idx[-1]:] += ev["energy_removed"]
+    residual = (E - E[0]) - tr.friction_work + removed
+    return residual / abs(E[0] - E[-1])
+
+
+def test_energy_lost_equals_friction_work(paper, coulomb_15s):
+    # DOP853 at rtol 1e-10 over ~7e4 steps: a global error of ~1e-8 relative is expected;
+    # the issue's bound is 1e-6 at every sample of the 15 s run.
+    res = energy_residual(paper, coulomb_15s)
+    assert np.max(np.abs(res)) < 1e-6
+    # and the projection (leftover slip on entering rolling) is accounted separately and small
+    lost = coulomb.mechanical_energy(paper, *[getattr(coulomb_15s, c)[[0, -1]] for c in ("q1", "q2", "q1dot", "q2dot")])
+    assert 0 < coulomb_15s.meta["projection_energy_loss"] < 1e-4 * (lost[0] - lost[1])
+
+
+def test_mirror_symmetry(paper):
+    right = coulomb.simulate(paper, t_end=3.0)
+    left = coulomb.simulate(paper.with_values(q2_initial=-paper.q2_initial), t_end=3.0)
+    # the equations are odd in (q1, q2); sin is odd and cos even in floating point too,
+    # so the mirrored run differs only by round-off amplified through the events
+    assert left.t.shape == right.t.shape
+    np.testing.assert_allclose(left.q2, -right.q2, atol=1e-9)
+    np.testing.assert_allclose(left.q1, -right.q1, atol=1e-7)
+    assert (left.phase == right.phase).all()
+
+
+def test_converges_as_rtol_tightens(paper):
+    runs = {rtol: coulomb.simulate(paper, t_end=3.0, rtol=rtol) for rtol in (1e-8, 1e-10, 1e-12)}
+    best = runs[1e-12]
+    err = {rtol: np.max(np.abs(runs[rtol].resample(best.t[::50]).q2 - best.resample(best.t[::50]).q2)) for rtol in (1e-8, 1e-10)}
+    assert err[1e-10] < err[1e-8]
+    # DOP853 is 8th order: the error should fall by well over 10x per 100x in rtol
+    assert err[1e-10] < 1e-7
+    ev = {r: np.array([e["t"] for e in runs[r].meta["events"]]) for r in runs}
+    assert ev[1e-10].shape == ev[1e-12].shape
+    assert np.max(np.abs(ev[1e-10] - ev[1e-12])) < 1e-7
+
+
+def test_modes_are_consistent(paper, coulomb_15s):
+    tr = coulomb_15s
+    c, r = paper.clearance, paper.journal_radius
+    rolling = tr.phase == "rolling"
+    # rolling: slip is a linear invariant of Eq. 6, kept exactly by Runge-Kutta
+    assert np.max(np.abs(tr.slip[rolling])) < 1e-12
+    assert np.allclose(tr.slip, c * tr.q1dot + r * tr.q2dot)
+    # transition: |slip| <= eps2; sliding: |slip| >= eps1 (equal at the switch samples)
+    assert np.max(np.abs(tr.slip[tr.phase == "transition"])) <= paper.eps_slip * (1 + 1e-6)
+    assert np.min(np.abs(tr.slip[tr.phase == "sliding"])) >= paper.eps_roll * (1 - 1e-6)
+    # rolling: the friction needed stays within the static limit (Eq. 8)
+    p = coulomb.params(paper)
+    for i in np.flatnonzero(rolling)[::7]:
+        _, N, F = coulomb.rolling_accel(tr.q1[i], tr.q2[i], tr.q2dot[i], p)
+        assert abs(F) <= paper.mu_static * N * (1 + 1e-9)
+    # sliding friction opposes the slip: friction power is never positive
+    assert np.all(np.diff(tr.friction_work) <= 1e-12)
+    assert (tr.normal_force > 0).all()
+
+
+def test_time_grid_and_switch_samples(coulomb_15s):
+    tr = coulomb_15s
+    assert np.all(np.diff(tr.t) >= 0)
+    dup = np.flatnonzero(np.diff(tr.t) == 0)
+    assert len(dup) == sum(1 for e in tr.meta["events"] if e["kind"] in ("rolling_entry", "rolling_end", "sliding_start"))
+    uniform = tr.t[np.concatenate([[True], np.diff(tr.t) > 0])]
+    assert len(uniform) >= 150_001
+
+
+def test_paper_claims(paper, coulomb_15s):
+    tr = coulomb_15s
+    # "the contact angle q1 changes at a high frequency": a few hundred Hz while sliding
+    sel = (tr.t > 0.2) & (tr.t < 0.6) & (tr.phase == "sliding")
+    crossings = np.count_nonzero(np.diff(np.sign(tr.q1dot[sel])) != 0)
+    freq = crossings / 2 / (tr.t[sel][-1] - tr.t[sel][0])
+    assert 150 < freq < 500
+    # "sticking ... at the end of each swing" and "rolling occurs briefly": a rolling phase near
+    # every reversal of q2 (swing end), each shorter than 5 % of a swing
+    ends = tr.t[np.flatnonzero(np.diff(np.sign(tr.q2dot)) != 0)]
+    ends = ends[np.concatenate([[True], np.diff(ends) > 0.2])][1:]
+    rolls = [(a, b) for ph, a, b in tr.phase_intervals() if ph == "rolling"]
+    for t_end in ends:
+        assert any(a - 0.05 < t_end < b + 0.05 for a, b in rolls), f"no rolling near the swing end at {t_end:.3f} s"
+    assert max(b - a for a, b in rolls) < 0.05 * 0.77
+    # "characteristic of ... dissipative forces": swing-end amplitudes fall monotonically
+    amp = np.abs(tr.q2[np.flatnonzero(np.diff(np.sign(tr.q2dot)) != 0)])
+    amp = amp[np.concatenate([[True], np.diff(tr.t[np.flatnonzero(np.diff(np.sign(tr.q2dot)) != 0)]) > 0.2])]
+    assert np.all(np.diff(amp) < 0)
+
+
+def test_eps_limit_runs_and_agrees(paper):
+    exact = coulomb.simulate(paper, t_end=3.0, eps_limit=True)
+    default = coulomb.simulate(paper, t_end=3.0)
+    assert exact.meta["projection_energy_loss"] == 0.0
+    assert "transition" not in set(exact.phase)
+    # eps1, eps2 ~ 1e-4 m/s against slip speeds ~0.1 m/s: the gross motion barely changes
+    assert np.max(np.abs(exact.resample(default.t[::100]).q2 - default.resample(default.t[::100]).q2)) < np.radians(0.05)
+
+
+def test_starts_sliding_when_moving(paper):
+    tr = coulomb.simulate(paper.with_values(q2dot_initial=1.0), t_end=0.01)
+    assert tr.phase[0] == "sliding"
+
+
+def test_starts_rolling_when_friction_holds(paper):
+    # at rest near the bottom the friction needed is small: rolling from t = 0
+    tr = coulomb.simulate(paper.with_values(q2_initial=np.radians(2.0)), t_end=0.01)
+    assert tr.phase[0] == "rolling"
+
+
+def test_contact_loss_is_reported_not_integrated_through(paper):
+    # flung upwards fast enough, the journal leaves the bearing surface
+    tr = coulomb.simulate(paper.with_values(q2_initial=np.radians(170.0), q2dot_initial=0.0, q1_initial=np.radians(170)), t_end=2.0)
+    assert tr.meta["status"] == 1 and "contact lost" in tr.meta["message"]
+    assert tr.normal_force[-1] == pytest.approx(0.0, abs=1e-6)
+
+
+def test_zeno_guard(paper):
+    with pytest.raises(SimulationError, match="max_events"):
+        coulomb.simulate(paper, t_end=3.0, max_events=5)
+
+
+@pytest.mark.parametrize("kw", [{"rtol": 0.0}, {"rtol": 2.0}, {"t_end": -1.0}, {"sample_dt": 0.0}])
+def test_bad_options(paper, kw):
+    with pytest.raises(CaseError):
+        coulomb.simulate(paper, **{"t_end": 1.0, **kw})
+
+
+def test_solver_points_output(paper):
+    tr = coulomb.simulate(paper, t_end=0.2, sample_dt=None)
+    assert np.all(np.diff(tr.t) >= 0)
+    assert tr.meta["solver"]["n_steps"] <= len(tr) <= tr.meta["solver"]["n_steps"] + 2 * len(tr.meta["events"]) + 2
