@@ -153,15 +153,18 @@ _DIRECTIONS = {
 
 
 @njit(cache=True)
-def _outputs(y, modes, fdirs, p, N_out, slip_out):
-    """Normal force and slip speed of every sample, in its own mode."""
+def _outputs(y, modes, fdirs, p, N_out, slip_out, torque_out):
+    """Normal force, slip speed and friction torque r F about O' of every sample, in its own mode."""
     c = p[_R_B] - p[_R_J]
     for i in range(y.shape[0]):
         q1, q2, q1d, q2d = y[i, 0], y[i, 1], y[i, 2], y[i, 3]
         if modes[i] == ROLLING:
-            N_out[i] = rolling_accel(q1, q2, q2d, p)[1]
+            _, N, F = rolling_accel(q1, q2, q2d, p)
         else:
-            N_out[i] = sliding_accel(q1, q2, q1d, q2d, fdirs[i], p)[2]
+            N = sliding_accel(q1, q2, q1d, q2d, fdirs[i], p)[2]
+            F = fdirs[i] * p[_MUK] * N
+        N_out[i] = N
+        torque_out[i] = p[_R_J] * F
         slip_out[i] = c * q1d + p[_R_J] * q2d
 
 
@@ -234,7 +237,7 @@ def simulate(
     sol_t = np.empty(100_000)
     sol_y = np.empty((100_000, 5))
     breaks: list[tuple[float, int, np.ndarray, int, float]] = []  # (t, 0 pre / 1 post, y, mode, fdir)
-    events: list[dict] = []
+    log: list[dict] = []
     seg_bounds: list[tuple[int, int, int, float]] = []  # solver-point index range per mode
     projection_loss = 0.0
     n_steps = n_rhs = 0
@@ -243,9 +246,9 @@ def simulate(
         """Rolling if Eq. 8 holds at this zero-slip state, else the transition (Eq. 9)."""
         _, N, F = rolling_accel(y[0], y[1], y[3], p)
         if abs(F) <= case.mu_static * N:
-            events.append({"t": t, "kind": "rolling_start"})
+            log.append({"t": t, "kind": "rolling_start"})
             return ROLLING, 0.0
-        events.append({"t": t, "kind": "transition_start"})
+        log.append({"t": t, "kind": "transition_start"})
         return _break_away(F, eps2)
 
     t = 0.0
@@ -255,6 +258,11 @@ def simulate(
     else:
         projection_loss += _project_to_rolling(case, y) if slip0 else 0.0
         mode, fdir = enter_contact(0.0, y)
+    p[_MODE], p[_FDIR] = mode, fdir
+    g_start = np.empty(3)
+    events(0.0, y, p, g_start)
+    if g_start[1] <= 0:
+        raise SimulationError(f"coulomb: no contact at the initial state (N = {g_start[1]:.4g} N <= 0)")
     gi = si = 0
     h = 0.0
     status, message = 0, "reached t_end"
@@ -285,27 +293,27 @@ def simulate(
         if code != integrator.EVENT:
             reason = {integrator.STEP_TOO_SMALL: "step size fell below round-off", integrator.TOO_MANY_STEPS: "step limit reached"}.get(code, "non-finite state")
             raise SimulationError(f"coulomb: integration failed at t = {t:.9g} s in {_PHASE_NAMES[mode]}: {reason}")
-        if len(events) >= max_events:
+        if len(log) >= max_events:
             raise SimulationError(
                 f"coulomb: more than max_events={max_events} mode switches by t = {t:.6g} s (Zeno-like chattering); "
                 "raise max_events or widen eps_slip - eps_roll"
             )
         breaks.append((t, 0, y.copy(), mode, fdir))
         if which == 1:
-            events.append({"t": t, "kind": "contact_lost"})
+            log.append({"t": t, "kind": "contact_lost"})
             status, message = 1, f"contact lost (N = 0) at t = {t:.9g} s"
             break
         if mode == SLIDING or (mode == TRANSITION and which == 2):
             removed = _project_to_rolling(case, y) if eps1 > 0 else 0.0
             projection_loss += removed
-            events.append({"t": t, "kind": "rolling_entry", "energy_removed": removed})
+            log.append({"t": t, "kind": "rolling_entry", "energy_removed": removed})
             mode, fdir = enter_contact(t, y)
         elif mode == ROLLING:
-            events.append({"t": t, "kind": "rolling_end"})
+            log.append({"t": t, "kind": "rolling_end"})
             mode, fdir = _break_away(rolling_accel(y[0], y[1], y[3], p)[2], eps2)
-            events.append({"t": t, "kind": "transition_start"})
+            log.append({"t": t, "kind": "transition_start"})
         else:  # transition reached eps2
-            events.append({"t": t, "kind": "sliding_start"})
+            log.append({"t": t, "kind": "sliding_start"})
             mode = SLIDING
         breaks.append((t, 1, y.copy(), mode, fdir))
         new_segment = True
@@ -329,7 +337,8 @@ def simulate(
         fdirs = np.concatenate([out_fdir[keep], np.array([b_[4] for b_ in breaks])])[order]
     N = np.empty(t_s.size)
     slip = np.empty(t_s.size)
-    _outputs(y_s, modes, fdirs, p, N, slip)
+    torque = np.empty(t_s.size)
+    _outputs(y_s, modes, fdirs, p, N, slip, torque)
     phase = np.array(_PHASE_NAMES)[modes]
     meta = model_meta(
         "coulomb", case, wall0,
@@ -337,10 +346,11 @@ def simulate(
                 "n_steps": n_steps, "n_rhs": n_rhs},
         options={"t_end": t_end, "sample_dt": sample_dt, "eps_limit": eps_limit, "eps_roll": eps1,
                  "eps_slip": eps2, "max_events": max_events, "event_resolution": event_resolution},
-        events=events, status=status, message=message,
+        events=log, status=status, message=message,
         extra={"projection_energy_loss": projection_loss, "n_samples": int(t_s.size)},
     )
-    return Trajectory(t_s, y_s[:, 0], y_s[:, 1], y_s[:, 2], y_s[:, 3], N, slip, phase, meta, friction_work=y_s[:, 4])
+    return Trajectory(t_s, y_s[:, 0], y_s[:, 1], y_s[:, 2], y_s[:, 3], N, slip, phase, meta,
+                      friction_torque=torque, friction_work=y_s[:, 4])
 
 
 def _break_away(F_required: float, eps2: float) -> tuple[int, float]:

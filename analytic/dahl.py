@@ -56,7 +56,7 @@ def events(t, y, p, g):
 
 def _outputs(y, p):
     qdd = (-p[1] * np.sin(y[:, 0]) - y[:, 2]) / p[0]
-    return one_angle.pin_load(y[:, 0], y[:, 1], qdd, p[4], p[5], p[6]), y[:, 2]
+    return one_angle.pin_load(y[:, 0], y[:, 1], qdd, p[4], p[5], p[6]), -y[:, 2]
 
 
 def simulate(case: Case, t_end: float = 15.0, sample_dt: float | None = 1e-4, rtol: float = 1e-10,

@@ -73,7 +73,7 @@ def _loads(y, p):
 
 def _outputs(y, p):
     load = _loads(y, p)
-    return load, p[4] * p[5] * load
+    return load, -p[4] * p[5] * load * np.sign(y[:, 1])
 
 
 def _stays_stuck(y, p) -> bool:

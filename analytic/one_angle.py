@@ -50,7 +50,8 @@ def run(
     options: dict | None = None,
     event_resolution: float = 1e-4,
 ) -> Trajectory:
-    """Integrate one model; `outputs(y, p) -> (normal_force, friction_torque)` per sample.
+    """Integrate one model; `outputs(y, p) -> (normal_force, friction_torque)` per sample,
+    the torque being that of friction on the pendulum (opposing q').
 
     ``p[-1]`` is reserved for the sign of q' in the current segment.
     """
@@ -72,6 +73,10 @@ def run(
     t, gi, si, h = 0.0, 0, 0, 0.0
     n_steps = n_rhs = 0
     status, message = 0, "reached t_end"
+    g0 = np.empty(DIRECTIONS.size)
+    kernels.events(kind, 0.0, y, p, g0)
+    if g0[1] <= 0:
+        raise SimulationError(f"{model}: no bearing load at the initial state (N = {g0[1]:.4g} N); the journal is not in contact")
     sign = np.sign(y[1]) if y[1] != 0 else 0.0
     while True:
         if sign == 0.0:  # at rest: moves the way the model's acceleration points, or stays
@@ -133,7 +138,7 @@ def run(
             t_s = t_all[order]
             y_s = np.concatenate([y_s, np.array([b[1] for b in breaks])])[order]
             st = np.concatenate([st, [b[2] for b in breaks]])[order]
-    normal, _ = outputs(y_s, p)
+    normal, torque = outputs(y_s, p)
     nan = np.full(t_s.size, np.nan)
     phase = np.where(st, "rolling", "sliding")
     meta = model_meta(
@@ -143,7 +148,7 @@ def run(
         events=events_log, status=status, message=message, extra={"n_samples": int(t_s.size)},
     )
     return Trajectory(t_s, nan, y_s[:, 0], nan, y_s[:, 1], normal, case.journal_radius * y_s[:, 1], phase, meta,
-                      friction_work=y_s[:, -1])
+                      friction_torque=torque, friction_work=y_s[:, -1])
 
 
 def _start_direction(kind: int, y: np.ndarray, p: np.ndarray) -> float:

@@ -35,9 +35,10 @@ import numpy as np
 from .errors import BearingError, CaseError
 
 PHASES = ("sliding", "rolling", "transition")
-CHANNELS = ("q1", "q2", "q1dot", "q2dot", "normal_force", "slip", "friction_work")
+CHANNELS = ("q1", "q2", "q1dot", "q2dot", "normal_force", "slip", "friction_torque", "friction_work")
 UNITS = {"t": "s", "q1": "rad", "q2": "rad", "q1dot": "rad/s", "q2dot": "rad/s", "normal_force": "N", "slip": "m/s",
-         "friction_work": "J"}
+         "friction_torque": "N*m", "friction_work": "J"}
+_OPTIONAL = ("friction_torque", "friction_work")
 _HEADER = ",".join(("t", *CHANNELS, "phase"))
 _HERMITE = {"q1": "q1dot", "q2": "q2dot"}  # positions interpolated with their rates
 
@@ -59,12 +60,14 @@ class Trajectory:
     slip: np.ndarray
     phase: np.ndarray
     meta: dict[str, Any] = field(default_factory=dict)
+    friction_torque: np.ndarray | None = None
     friction_work: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         n = np.shape(self.t)[0] if np.ndim(self.t) == 1 else -1
-        if self.friction_work is None:
-            object.__setattr__(self, "friction_work", np.full(max(n, 0), np.nan))
+        for name in _OPTIONAL:
+            if getattr(self, name) is None:
+                object.__setattr__(self, name, np.full(max(n, 0), np.nan))
         for name in ("t", *CHANNELS):
             arr = np.asarray(getattr(self, name), dtype=float)
             if arr.ndim != 1 or arr.shape[0] != n:
@@ -188,16 +191,17 @@ class Trajectory:
         try:
             meta = json.loads(lines[0][len("# meta: "):])
             rows = [ln.split(",") for ln in lines[2:] if ln]
-            if any(len(r) != 9 for r in rows):
+            width = len(CHANNELS) + 2
+            if any(len(r) != width for r in rows):
                 raise ValueError("row with a wrong number of columns")
-            num = np.array([[float(v) for v in r[:8]] for r in rows], dtype=float).reshape(-1, 8)
+            num = np.array([[float(v) for v in r[:-1]] for r in rows], dtype=float).reshape(-1, width - 1)
         except ValueError as exc:
             raise TrajectoryFormatError(f"{where}: truncated or damaged ({exc})") from None
         expected = meta.get("n_samples")
         if expected is not None and expected != len(rows):
             raise TrajectoryFormatError(f"{where}: truncated: {len(rows)} rows, meta says n_samples={expected}")
         cols = dict(zip(("t", *CHANNELS), num.T))
-        return cls(**cols, phase=np.array([r[8] for r in rows]), meta=meta)
+        return cls(**cols, phase=np.array([r[-1] for r in rows]), meta=meta)
 
     def with_meta(self, **items: Any) -> "Trajectory":
         """A copy with entries added to `meta`."""

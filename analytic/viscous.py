@@ -43,7 +43,7 @@ def equivalent_linear_coefficient(case: Case) -> float:
 def power_law_torque(q, qd, p):
     """Friction torque of Eq. 15 (with N of Eq. 16), N m."""
     N = p[2] * (p[3] * qd * qd + p[4] * np.cos(q))
-    if qd == 0.0:
+    if qd == 0.0 or N <= 0.0:  # N <= 0 only inside a trial step past the contact-loss event
         return 0.0
     return p[5] * abs(qd) ** p[6] * N ** (1.0 - p[6]) * np.sign(qd)
 
@@ -75,7 +75,7 @@ def _load(y, p):
 
 
 def _outputs_linear(y, p):
-    return _load(y, p), p[7] * y[:, 1]
+    return _load(y, p), -p[7] * y[:, 1]
 
 
 @njit(cache=True)
@@ -87,7 +87,7 @@ def _torques(y, p):
 
 
 def _outputs_power(y, p):
-    return _load(y, p), _torques(y, p)
+    return _load(y, p), -_torques(y, p)
 
 
 def _never_stuck(y, p) -> bool:

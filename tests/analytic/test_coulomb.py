@@ -125,10 +125,14 @@ def test_starts_rolling_when_friction_holds(paper):
 
 
 def test_contact_loss_is_reported_not_integrated_through(paper):
-    # flung upwards fast enough, the journal leaves the bearing surface
-    tr = coulomb.simulate(paper.with_values(q2_initial=np.radians(170.0), q2dot_initial=0.0, q1_initial=np.radians(170)), t_end=2.0)
+    # swung up past the horizontal with little speed left, the journal leaves the bearing
+    # surface: N = 0 is an event, and the run stops there with status 1
+    tr = coulomb.simulate(paper.with_values(q2_initial=0.0, q2dot_initial=6.4), t_end=2.0)
     assert tr.meta["status"] == 1 and "contact lost" in tr.meta["message"]
-    assert tr.normal_force[-1] == pytest.approx(0.0, abs=1e-6)
+    assert tr.normal_force[-1] == pytest.approx(0.0, abs=1e-6 * paper.weight)
+    assert tr.t[-1] < 2.0
+    with pytest.raises(SimulationError, match="no contact at the initial state"):
+        coulomb.simulate(paper.with_values(q2_initial=np.radians(170.0), q1_initial=np.radians(170.0)), t_end=1.0)
 
 
 def test_zeno_guard(paper):

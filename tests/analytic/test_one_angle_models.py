@@ -1,0 +1,106 @@
+"""Dahl, friction circle and viscous models (Eqs. 11-17): energy, symmetry, states."""
+
+import numpy as np
+import pytest
+
+from analytic import dahl, friction_circle, viscous
+from analytic.errors import SimulationError
+
+MODELS = {
+    "dahl": dahl.simulate,
+    "friction-circle": friction_circle.simulate,
+    "viscous": viscous.simulate_linear,
+    "viscous-power": viscous.simulate_power_law,
+}
+
+
+def pendulum_energy(case, tr):
+    return 0.5 * case.pivot_inertia * tr.q2dot**2 - case.weight * case.arm_length * np.cos(tr.q2)
+
+
+@pytest.fixture(scope="module", params=list(MODELS))
+def run(request, paper):
+    return request.param, MODELS[request.param](paper, t_end=15.0)
+
+
+def test_energy_lost_equals_friction_work(paper, run):
+    name, tr = run
+    E = pendulum_energy(paper, tr)
+    residual = (E - E[0]) - tr.friction_work
+    assert np.max(np.abs(residual)) < 1e-6 * abs(E[0] - E[-1])
+    assert tr.friction_work[-1] < 0
+
+
+def test_one_angle_layout(run):
+    name, tr = run
+    assert tr.source == name
+    assert np.isnan(tr.q1).all() and np.isnan(tr.q1dot).all()
+    assert np.all(np.isfinite(tr.q2)) and np.all(tr.normal_force > 0)
+    assert set(np.unique(tr.phase)) <= {"sliding", "rolling"}
+
+
+@pytest.mark.parametrize("name", list(MODELS))
+def test_mirror_symmetry(paper, name):
+    right = MODELS[name](paper, t_end=3.0)
+    left = MODELS[name](paper.with_values(q2_initial=-paper.q2_initial), t_end=3.0)
+    np.testing.assert_allclose(left.q2, -right.q2, atol=1e-10)
+
+
+@pytest.mark.parametrize("name", list(MODELS))
+def test_converges_as_rtol_tightens(paper, name):
+    runs = [MODELS[name](paper, t_end=3.0, rtol=r) for r in (1e-8, 1e-10, 1e-12)]
+    grid = runs[2].t[::37]
+    err = [np.max(np.abs(r.resample(grid).q2 - runs[2].resample(grid).q2)) for r in runs[:2]]
+    assert err[1] < err[0] or err[0] < 1e-12
+    assert err[1] < 1e-8
+
+
+def test_dahl_torque_follows_the_closed_form_of_eq_12(paper):
+    """For a fixed sign s of q', Eq. 12 gives d tau / dq = gamma (1 - s tau/tau_s)^2, so
+    1/(1 - s tau/tau_s) - gamma s q / tau_s is constant over each segment between reversals."""
+    tr = dahl.simulate(paper, t_end=2.0, sample_dt=None, rtol=1e-12)
+    tau = -tr.friction_torque
+    tau_s, gamma = paper.dahl_saturation_torque, paper.dahl_stiffness
+    starts = np.flatnonzero(np.diff(tr.t) == 0)
+    bounds = np.concatenate([[0], starts + 1, [len(tr)]])
+    checked = 0
+    for a, b in zip(bounds[:-1], bounds[1:]):
+        s = np.sign(tr.q2dot[a + 1])
+        inv = 1 / (1 - s * tau[a:b] / tau_s) - gamma * s * tr.q2[a:b] / tau_s
+        # the invariant grows to gamma |q| / tau_s ~ 1e5: compare relative to that size
+        assert np.ptp(inv) < 1e-8 * np.max(np.abs(gamma * tr.q2[a:b] / tau_s))
+        checked += 1
+    assert checked >= 3
+    assert np.all(np.abs(tau) <= tau_s * (1 + 1e-12))
+
+
+def test_friction_circle_solves_implicit_eq_14(paper):
+    p = friction_circle.params(paper)
+    rng = np.random.default_rng(1)
+    m, L, g, mu, r, I = paper.mass, paper.arm_length, paper.gravity, paper.mu_kinetic, paper.journal_radius, paper.pivot_inertia
+    for _ in range(200):
+        q, qd = rng.uniform(-3, 3), rng.uniform(-10, 10)
+        p[6] = np.sign(qd)
+        a = friction_circle.accel(q, qd, p)
+        residual = I * a + m * g * L * np.sin(q) + mu * r * m * np.hypot(L * a + g * np.sin(q), L * qd**2 + g * np.cos(q)) * np.sign(qd)
+        assert abs(residual) < 1e-12 * (m * g * L)
+
+
+def test_friction_circle_sticks_for_good_within_the_friction_limit(paper):
+    limit = np.arcsin(paper.mu_kinetic * paper.journal_radius / paper.arm_length)
+    held = friction_circle.simulate(paper.with_values(q2_initial=0.9 * limit), t_end=1.0)
+    assert (held.phase == "rolling").all() and np.all(held.q2 == 0.9 * limit)
+    tr = friction_circle.simulate(paper, t_end=15.0)
+    assert tr.phase[0] == "sliding"
+    free = friction_circle.simulate(paper.with_values(q2_initial=1.1 * limit), t_end=3.0)
+    assert free.phase[0] == "sliding" and free.phase[-1] == "rolling"
+    assert abs(free.q2[-1]) <= limit
+
+
+def test_viscous_power_law_contact_loss_reported(paper):
+    # swung up past the horizontal with little speed left, Eq. 16's N = m (L q'^2 + g cos q)
+    # reaches zero: the run stops there and says so
+    tr = viscous.simulate_power_law(paper.with_values(q2_initial=0.0, q2dot_initial=6.4), t_end=2.0)
+    assert tr.meta["status"] == 1 and "load" in tr.meta["message"]
+    with pytest.raises(SimulationError, match="no bearing load"):
+        viscous.simulate_power_law(paper.with_values(q2_initial=np.radians(179.0)), t_end=1.0)
