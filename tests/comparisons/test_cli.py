@@ -1,0 +1,47 @@
+"""The command line: exit codes, one-line errors, outputs."""
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from analytic.trajectory import Trajectory
+from comparisons.cli import main
+
+
+def test_models_lists_everything(capsys):
+    assert main(["models"]) == 0
+    out = capsys.readouterr().out
+    for name in ("coulomb", "dahl", "friction-circle", "viscous", "viscous-power", "exudyn", "pymunk-ring"):
+        assert name in out
+
+
+def test_simulate_writes_csv_and_figure(tmp_path, capsys):
+    csv, png = tmp_path / "c.csv", tmp_path / "c.png"
+    assert main(["simulate", "coulomb", "--t-end", "0.5", "-o", str(csv), "--plot", str(png)]) == 0
+    out = capsys.readouterr().out
+    assert "phases:" in out and "wall time" in out
+    tr = Trajectory.from_csv(csv)
+    assert tr.source == "coulomb" and tr.t[-1] == pytest.approx(0.5)
+    assert png.stat().st_size > 10_000
+    assert main(["simulate", "dahl", "--t-end", "0.2", "--set", "q2_initial=10 deg", "--plot", str(png)]) == 0
+
+
+@pytest.mark.parametrize("argv, text", [
+    (["simulate", "coulmb"], "did you mean 'coulomb'"),
+    (["simulate", "coulomb", "--set", "bearing_radius=0.9 in"], "bearing_radius:"),
+    (["simulate", "coulomb", "--set", "nonsense"], "expected KEY=VALUE"),
+    (["simulate", "coulomb", "--t-end", "-1"], "t_end:"),
+    (["simulate", "coulomb", "--case", "missing.toml"], "no case file"),
+])
+def test_bad_input_exits_2_with_one_line(argv, text, capsys):
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert text in err and len(err.splitlines()) == 1 and "Traceback" not in err
+
+
+def test_console_script_entry_point():
+    out = subprocess.run([sys.executable, "-m", "comparisons.cli", "simulate", "viscous", "--t-end", "-3"],
+                         capture_output=True, text=True)
+    assert out.returncode == 2 and "Traceback" not in out.stderr

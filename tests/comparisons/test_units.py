@@ -1,0 +1,76 @@
+"""Case files with units: the paper case and one-line errors naming the field."""
+
+import math
+
+import pytest
+
+from analytic.case import PAPER_SI, Case
+from analytic.errors import CaseError
+from comparisons import load_case
+
+
+def test_paper_case_matches_the_paper():
+    case = load_case("paper")
+    for key, value in PAPER_SI.items():
+        assert getattr(case, key) == pytest.approx(value, rel=1e-12), key
+    assert case.clearance == pytest.approx(0.002 * 0.0254)
+    assert case.mass * case.gravity == pytest.approx(10 * 4.4482216152605)
+    assert case.q2_initial == pytest.approx(math.radians(45))
+    assert case.to_dict()["unit_system"].startswith("SI")
+
+
+def test_overrides_with_units_and_engine_settings():
+    case = load_case("paper", bearing_radius="1.01 in", mu_static=0.2, **{"pymunk-ring.dt": "0.5 ms"})
+    assert case.bearing_radius == pytest.approx(1.01 * 0.0254)
+    assert case.mu_static == 0.2
+    assert case.engines["pymunk-ring"]["dt"] == pytest.approx(5e-4)
+
+
+def test_case_round_trips_through_dict():
+    case = load_case("paper")
+    assert Case.from_dict(case.to_dict()) == case
+
+
+BAD = [
+    ({"bearing_radius": "0.9 in"}, "bearing_radius", "must exceed journal_radius"),
+    ({"bearing_radius": "1 in"}, "bearing_radius", "must exceed"),
+    ({"weight": "-10 lbf"}, "weight", "positive"),
+    ({"centroidal_inertia": "0 lbf*in*s**2"}, "centroidal_inertia", "positive"),
+    ({"arm_length": "0 in"}, "arm_length", "positive"),
+    ({"mu_static": 0.1}, "mu_static", "mu_kinetic"),
+    ({"eps_slip": "0.001 in/s"}, "eps_slip", "eps_roll"),
+    ({"bearing_radius": "1.002 s"}, "bearing_radius", "dimension"),
+    ({"weight": "10 kg"}, "weight", "dimension"),
+    ({"q2_initial": "45 m"}, "q2_initial", "dimension"),
+    ({"journal_radius": 1.0}, "journal_radius", "needs a unit"),
+    ({"journal_radius": "nan in"}, "journal_radius", "finite"),
+    ({"journal_radius": "inf in"}, "journal_radius", "finite"),
+    ({"journal_radius": "one inch"}, "journal_radius", "cannot read"),
+    ({"mu_kinetic": "abc"}, "mu_kinetic", "cannot read"),
+    ({"bearing_raduis": "1 in"}, "bearing_raduis", "did you mean 'bearing_radius'"),
+    ({"viscous_exponent": 1.5}, "viscous_exponent", "(0, 1]"),
+]
+
+
+@pytest.mark.parametrize(("override", "field", "text"), BAD, ids=[b[1] + ":" + b[2] for b in BAD])
+def test_bad_values_name_the_field(override, field, text):
+    with pytest.raises(CaseError) as info:
+        load_case("paper", **override)
+    message = str(info.value)
+    assert message.startswith(field + ":") and text in message and "\n" not in message
+
+
+def test_missing_key_and_bad_files(tmp_path):
+    src = (load_case.__globals__["CASES_DIR"] / "paper.toml").read_text()
+    missing = tmp_path / "missing.toml"
+    missing.write_text(src.replace('arm_length = "20 in"\n', ""))
+    with pytest.raises(CaseError, match="^arm_length: missing"):
+        load_case(missing)
+    broken = tmp_path / "broken.toml"
+    broken.write_text("journal_radius = \n")
+    with pytest.raises(CaseError, match="^case: broken.toml is not valid TOML"):
+        load_case(broken)
+    with pytest.raises(CaseError, match="^case: no case file"):
+        load_case(tmp_path / "nope.toml")
+    with pytest.raises(CaseError, match="^case: unknown case 'papr'; did you mean 'paper'"):
+        load_case("papr")
