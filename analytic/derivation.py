@@ -176,10 +176,9 @@ def linear_system(name: str) -> tuple[sp.Matrix, sp.Matrix, tuple[sp.Symbol, ...
 
 @functools.lru_cache(maxsize=None)
 def solved(name: str) -> tuple[sp.Expr, ...]:
-    """The closed-form solution of :func:`linear_system` ``name``, simplified."""
+    """The closed-form solution of :func:`linear_system` ``name`` (as a ratio of polynomials)."""
     A, b, xs = linear_system(name)
-    sol = A.LUsolve(b)
-    return tuple(sp.simplify(sp.trigsimp(e)) for e in sol)
+    return tuple(sp.cancel(e) for e in A.LUsolve(b))
 
 
 def kinetic_energy() -> sp.Expr:

@@ -36,13 +36,13 @@ def accel(q, qd, p):
     gs = g * np.sin(q)
     y = L * qd * qd + g * np.cos(q)
     a = -(m * L * gs + k * np.sqrt(gs * gs + y * y)) / I
-    for _ in range(50):
+    for _ in range(20):  # quadratic convergence from this start: 2-4 iterations
         x = L * a + gs
         rr = np.sqrt(x * x + y * y)
         f = I * a + m * L * gs + k * rr
         step = f / (I + (k * L * x / rr if rr > 0 else 0.0))
         a -= step
-        if abs(step) <= 1e-15 * (abs(a) + 1e-300):
+        if abs(step) <= 1e-14 * max(abs(a), 1e-3):
             break
     return a
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import platform
 import time
+from functools import lru_cache
 from importlib import metadata
 from typing import Any
 
@@ -21,24 +22,23 @@ def sampling_grid(t_end: float, sample_dt: float | None) -> np.ndarray | None:
     return uniform_grid(t_end, sample_dt)
 
 
+@lru_cache(maxsize=None)
+def _version(name: str) -> str:
+    try:
+        return metadata.version(name)
+    except metadata.PackageNotFoundError:
+        return "not installed"
+
+
 def library_versions(*names: str) -> dict[str, str]:
     """Installed versions of the named distributions, plus Python's."""
-    out = {"python": platform.python_version()}
-    for name in names:
-        try:
-            out[name] = metadata.version(name)
-        except metadata.PackageNotFoundError:
-            out[name] = "not installed"
-    return out
+    return {"python": platform.python_version(), **{name: _version(name) for name in names}}
 
 
 def model_meta(model: str, case: Case, wall0: float, *, solver: dict, options: dict, events: list,
                status: int = 0, message: str = "reached t_end", extra: dict | None = None) -> dict[str, Any]:
     """The `meta` of a reference-model trajectory (wall time measured from `wall0`)."""
-    try:
-        own = metadata.version("bearing-crosscheck")
-    except metadata.PackageNotFoundError:
-        own = "source tree"
+    own = _version("bearing-crosscheck")
     return {
         "model": model,
         "kind": "analytic",

@@ -140,7 +140,7 @@ def run(
             st = np.concatenate([st, [b[2] for b in breaks]])[order]
     normal, torque = outputs(y_s, p)
     nan = np.full(t_s.size, np.nan)
-    phase = np.where(st, "rolling", "sliding")
+    phase = np.array(["sliding", "rolling"])[st.astype(np.intp)]
     meta = model_meta(
         model, case, wall0,
         solver={"method": solver_name, "rtol": rtol, "atol": atol, "n_steps": n_steps, "n_rhs": n_rhs},

@@ -76,7 +76,8 @@ class Trajectory:
         phase = np.asarray(self.phase).astype("<U10")
         if phase.shape != (n,):
             raise ValueError(f"Trajectory.phase: expected shape ({n},), got {phase.shape}")
-        bad = set(np.unique(phase)) - set(PHASES)
+        runs = phase[np.concatenate([[True], phase[1:] != phase[:-1]])] if n > 0 else phase
+        bad = set(runs.tolist()) - set(PHASES)
         if bad:
             raise ValueError(f"Trajectory.phase: unknown labels {sorted(bad)}; expected {PHASES}")
         object.__setattr__(self, "phase", phase)

@@ -1,0 +1,125 @@
+"""Speed of the analytic reference (issue: Coulomb 15 s at rtol 1e-10 <= 1 s; one-angle models <= 0.1 s).
+
+Run:  python tests/benchmarks/bench_analytic.py [--skip-scipy]
+
+Prints a markdown table for tests/benchmarks/README.md.  Compares the compiled
+DOP853 + event location of `analytic.integrator` with a straightforward
+`scipy.integrate.solve_ivp` hybrid loop (same compiled right-hand sides, Python
+callbacks), and, for Dahl, implicit solvers (the model's stiffness question).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import platform
+import time
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from analytic import coulomb, dahl, friction_circle, viscous
+from analytic.case import PAPER_SI, Case
+from analytic.model_run import library_versions
+
+CASE = Case(**PAPER_SI, name="paper")
+
+
+def best_of(fn, repeat=3):
+    fn()  # warm-up: loads (or compiles) the numba kernels
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        out = fn()
+        times.append(time.perf_counter() - t0)
+    return min(times), out
+
+
+def scipy_coulomb(case: Case, t_end: float, rtol: float):
+    """The hybrid loop with solve_ivp(DOP853) and Python event callbacks (a baseline)."""
+    p = np.concatenate([coulomb.params(case), [case.eps_roll, case.eps_slip, 0.0, 0.0]])
+    y = np.array([case.q1_initial, case.q2_initial, case.q1dot_initial, case.q2dot_initial, 0.0])
+    _, _, F = coulomb.rolling_accel(y[0], y[1], y[3], p)
+    mode, fdir = coulomb.TRANSITION, math.copysign(1.0, F)
+    t, n_events, n_rhs = 0.0, 0, 0
+    g = np.empty(3)
+    while t < t_end:
+        p[10], p[11] = mode, fdir
+        dy = np.empty(5)
+
+        def f(t_, y_):
+            coulomb.rhs(t_, y_, p, dy)
+            return dy.copy()
+
+        def make(i, direction):
+            def ev(t_, y_):
+                coulomb.events(t_, y_, p, g)
+                return g[i]
+            ev.terminal, ev.direction = True, direction
+            return ev
+
+        dirs = coulomb._DIRECTIONS[mode]
+        sol = solve_ivp(f, (t, t_end), y, method="DOP853", rtol=rtol, atol=rtol * 1e-2,
+                        events=[make(i, d) for i, d in enumerate(dirs)])
+        n_rhs += sol.nfev
+        if sol.status != 1:
+            break
+        which = next(i for i, te in enumerate(sol.t_events) if te.size)
+        t, y = sol.t_events[which][0], sol.y_events[which][0].copy()
+        n_events += 1
+        if mode == coulomb.SLIDING or (mode == coulomb.TRANSITION and which == 2):
+            coulomb._project_to_rolling(case, y)
+            _, N, F = coulomb.rolling_accel(y[0], y[1], y[3], p)
+            mode, fdir = (coulomb.ROLLING, 0.0) if abs(F) <= case.mu_static * N else (coulomb.TRANSITION, math.copysign(1.0, F))
+        elif mode == coulomb.ROLLING:
+            _, _, F = coulomb.rolling_accel(y[0], y[1], y[3], p)
+            mode, fdir = coulomb.TRANSITION, math.copysign(1.0, F)
+        else:
+            mode = coulomb.SLIDING
+    return sol.y[:, -1], n_events, n_rhs
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--skip-scipy", action="store_true")
+    args = ap.parse_args()
+    v = library_versions("numpy", "scipy", "numba")
+    print(f"Machine: {platform.processor() or platform.machine()}, Python {v['python']}, numpy {v['numpy']}, "
+          f"scipy {v['scipy']}, numba {v['numba']}\n")
+    print("| model | simulated | settings | wall time (best of 3) | target | steps | rhs calls | events |")
+    print("|---|---|---|---|---|---|---|---|")
+    wall, tr = best_of(lambda: coulomb.simulate(CASE, t_end=15.0, rtol=1e-10))
+    s = tr.meta["solver"]
+    print(f"| coulomb | 15 s | rtol 1e-10, 0.1 ms sampling | {wall:.3f} s | <= 1 s | {s['n_steps']} | {s['n_rhs']} | {len(tr.meta['events'])} |")
+    for name, fn in [("dahl", dahl.simulate), ("friction-circle", friction_circle.simulate),
+                     ("viscous", viscous.simulate_linear), ("viscous-power", viscous.simulate_power_law)]:
+        wall, tr = best_of(lambda: fn(CASE, t_end=15.0, rtol=1e-10))
+        s = tr.meta["solver"]
+        print(f"| {name} | 15 s | rtol 1e-10, 0.1 ms sampling | {wall:.3f} s | <= 0.1 s | {s['n_steps']} | {s['n_rhs']} | {len(tr.meta['events'])} |")
+    if not args.skip_scipy:
+        t0 = time.perf_counter()
+        y_end, n_ev, n_rhs = scipy_coulomb(CASE, 15.0, 1e-10)
+        wall = time.perf_counter() - t0
+        ref = tr_ref = coulomb.simulate(CASE, t_end=15.0, rtol=1e-10, sample_dt=None)
+        print(f"| coulomb via solve_ivp(DOP853) + Python events | 15 s | rtol 1e-10 | {wall:.1f} s | (baseline) | - | {n_rhs} | {n_ev} |")
+        print(f"\nFinal q2 of the two Coulomb implementations differ by {abs(y_end[1] - ref.q2[-1]):.2e} rad.")
+    print("\nDahl (Eq. 12) stiffness check: right-hand-side calls for 15 s at rtol 1e-10, scipy solvers (Python callbacks):")
+    p = dahl.params(CASE)
+    for method in ("DOP853", "Radau", "BDF", "LSODA"):
+        calls = [0]
+
+        def f(t, y):
+            calls[0] += 1
+            p[7] = 1.0 if y[1] >= 0 else -1.0
+            qdd, taud = dahl.rhs_values(y[0], y[1], y[2], p)
+            return [y[1], qdd, taud]
+
+        t0 = time.perf_counter()
+        sol = solve_ivp(f, (0, 15.0), [CASE.q2_initial, 0.0, 0.0], method=method, rtol=1e-10, atol=1e-12)
+        print(f"- {method}: {calls[0]} calls, {sol.t.size} steps, {time.perf_counter() - t0:.2f} s, final q {sol.y[0, -1]:.8f} rad")
+    tr = dahl.simulate(CASE, t_end=15.0, rtol=1e-10, sample_dt=None)
+    print(f"- ours (DOP853 compiled, segments at q' = 0): {tr.meta['solver']['n_rhs']} calls, final q {tr.q2[-1]:.8f} rad")
+
+
+if __name__ == "__main__":
+    main()
