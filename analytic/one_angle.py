@@ -80,7 +80,8 @@ def run(
     sign = np.sign(y[1]) if y[1] != 0 else 0.0
     while True:
         if sign == 0.0:  # at rest: moves the way the model's acceleration points, or stays
-            if stays_stuck(y, p):
+            sign = 0.0 if stays_stuck(y, p) else _start_direction(kind, y, p)
+            if sign == 0.0:
                 events_log.append({"t": t, "kind": "stuck"})
                 if si < sol_t.size:
                     sol_t[si], sol_y[si] = t, y
@@ -95,7 +96,6 @@ def run(
                     si += 1
                     sol_stuck[-1] = (sol_stuck[-1][0], si)
                 break
-            sign = _start_direction(kind, y, p)
         p[-1] = sign
         if si == sol_t.size:
             sol_t, sol_y = np.concatenate([sol_t, sol_t]), np.concatenate([sol_y, sol_y])
@@ -152,11 +152,16 @@ def run(
 
 
 def _start_direction(kind: int, y: np.ndarray, p: np.ndarray) -> float:
-    """Direction of motion from rest: the sign of q'' with friction resisting it."""
+    """Direction of motion from rest: the sign of q'' with friction resisting it, or 0 at an
+    equilibrium (q'' = 0 either way), where the pendulum stays for good."""
     dy = np.empty(y.size)
+    accel = []
     for trial in (1.0, -1.0):
         p[-1] = trial
         kernels.rhs(kind, 0.0, y, p, dy)
         if np.sign(dy[1]) == trial:
             return trial
-    raise SimulationError("one-angle model: no consistent direction of motion from rest (model should stay stuck)")
+        accel.append(dy[1])
+    if accel == [0.0, 0.0]:
+        return 0.0
+    raise SimulationError(f"one-angle model: no consistent direction of motion from rest at q = {y[0]:.6g} rad")

@@ -23,7 +23,10 @@ from analytic.trajectory import Trajectory
 from engines import ENGINES, REQUIRES
 from engines.base import Capabilities
 
-REFERENCE_CAPABILITIES = Capabilities(static_and_kinetic_friction=True, exact_bore_geometry=True, contact="rigid")
+#: The reference models represent the paper's contact exactly (rigid, both coefficients
+#: for Coulomb); the one-angle models have no contact point (q1 is NaN).
+TWO_ANGLE = Capabilities(static_and_kinetic_friction=True, exact_bore_geometry=True, contact="rigid")
+ONE_ANGLE = Capabilities(static_and_kinetic_friction=False, exact_bore_geometry=False, contact="none", two_angles=False)
 
 
 @dataclass(frozen=True)
@@ -33,7 +36,7 @@ class AnalyticModel:
     name: str
     description: str
     run: Callable[..., Trajectory]
-    capabilities: Capabilities = REFERENCE_CAPABILITIES
+    capabilities: Capabilities
 
     def versions(self) -> dict[str, str]:
         return library_versions("numpy", "scipy", "numba")
@@ -86,7 +89,8 @@ def get(name: str):
         target, description_attr = MODELS[name]
         module_name, func = target.split(":")
         module = importlib.import_module(module_name)
-        return AnalyticModel(name, getattr(module, description_attr), getattr(module, func))
+        caps = TWO_ANGLE if name == "coulomb" else ONE_ANGLE
+        return AnalyticModel(name, getattr(module, description_attr), getattr(module, func), caps)
     module_name, cls = ENGINES[name].split(":")
     try:
         module = importlib.import_module(module_name)

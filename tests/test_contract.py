@@ -1,0 +1,28 @@
+"""Every registered model and engine through the same contract checks (comparisons.contract)."""
+
+import pytest
+
+from comparisons import contract, registry
+
+#: Short, coarse runs: the contract checks the interface and basic physics, not accuracy.
+CONTRACT_SETTINGS = {name: {"t_end": 0.3} for name in registry.names()}
+
+#: Known deviations: check name -> reason; run as xfail(strict=True), so a fix shows up.
+EXPECTED_DEVIATIONS: dict[str, dict[str, str]] = {}
+
+
+def _cases():
+    for name in registry.names():
+        reason = registry.unavailable_reason(name)
+        for check in contract.ALL_CHECKS:
+            marks = []
+            if reason:
+                marks.append(pytest.mark.skip(reason=reason))
+            elif check.__name__ in EXPECTED_DEVIATIONS.get(name, {}):
+                marks.append(pytest.mark.xfail(strict=True, reason=EXPECTED_DEVIATIONS[name][check.__name__]))
+            yield pytest.param(name, check, id=f"{name}-{check.__name__}", marks=marks)
+
+
+@pytest.mark.parametrize(("name", "check"), list(_cases()))
+def test_contract(name, check):
+    check(registry.get(name), CONTRACT_SETTINGS[name])
