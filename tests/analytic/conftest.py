@@ -14,3 +14,12 @@ def paper() -> Case:
 @pytest.fixture(scope="session")
 def coulomb_15s(paper):
     return coulomb.simulate(paper, t_end=15.0)
+
+# CI runs the property tests derandomized (reproducible); locally they explore.
+import os  # noqa: E402
+
+from hypothesis import settings  # noqa: E402
+
+settings.register_profile("ci", derandomize=True, print_blob=True)
+if os.environ.get("CI"):
+    settings.load_profile("ci")

@@ -1,0 +1,69 @@
+"""Property-based checks over physically valid random cases (hypothesis)."""
+
+import math
+
+import numpy as np
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from analytic import coulomb, dahl, friction_circle, viscous
+from analytic.case import PAPER_SI, Case
+
+IN, LBF = 0.0254, 4.4482216152605
+
+
+@st.composite
+def cases(draw):
+    r = draw(st.floats(0.5, 2.0)) * IN
+    mu_k = draw(st.floats(0.0, 0.4))
+    eps1 = draw(st.floats(0.001, 0.01)) * IN
+    return Case(**{
+        **PAPER_SI,
+        "journal_radius": r,
+        "bearing_radius": r * draw(st.floats(1.0005, 1.3)),
+        "arm_length": draw(st.floats(5.0, 40.0)) * IN,
+        "weight": draw(st.floats(1.0, 50.0)) * LBF,
+        "centroidal_inertia": draw(st.floats(0.1, 5.0)) * LBF * IN,
+        "mu_kinetic": mu_k,
+        "mu_static": mu_k + draw(st.floats(0.0, 0.1)),
+        "eps_roll": eps1,
+        "eps_slip": eps1 * draw(st.floats(1.5, 10.0)),
+        "q2_initial": math.radians(draw(st.floats(-80.0, 80.0))),
+        "q2dot_initial": draw(st.floats(-2.0, 2.0)),
+    }, name="random")
+
+
+SETTINGS = settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+
+
+@SETTINGS
+@given(cases())
+def test_coulomb_is_finite_balanced_and_consistent(case):
+    tr = coulomb.simulate(case, t_end=1.0)
+    for name in ("q1", "q2", "q1dot", "q2dot", "normal_force", "slip", "friction_work"):
+        assert np.all(np.isfinite(getattr(tr, name))), name
+    E = coulomb.mechanical_energy(case, tr.q1, tr.q2, tr.q1dot, tr.q2dot)
+    removed = sum(e.get("energy_removed", 0.0) for e in tr.meta["events"])
+    # relative 1e-6 of the energy lost, plus the round-off floor of E itself (rtol 1e-10 on
+    # states of size |E|) for nearly frictionless cases
+    bound = 1e-6 * abs(E[0] - E[-1]) + 1e-9 * np.max(np.abs(E))
+    assert abs((E[-1] - E[0]) - tr.friction_work[-1] + removed) < bound
+    # rolling only where the slip speed is zero (within eps by construction, zero here)
+    assert np.all(np.abs(tr.slip[tr.phase == "rolling"]) <= case.eps_roll)
+    # contact never silently lost: N > 0 throughout, or the run says it stopped at N = 0
+    if tr.meta["status"] == 0:
+        assert np.all(tr.normal_force > 0)
+    else:
+        assert "contact lost" in tr.meta["message"] and abs(tr.normal_force[-1]) < 1e-6 * case.weight
+
+
+@SETTINGS
+@given(cases(), st.sampled_from(["dahl", "friction-circle", "viscous", "viscous-power"]))
+def test_one_angle_models_are_finite_and_balanced(case, name):
+    run = {"dahl": dahl.simulate, "friction-circle": friction_circle.simulate,
+           "viscous": viscous.simulate_linear, "viscous-power": viscous.simulate_power_law}[name]
+    tr = run(case, t_end=1.0)
+    assert np.all(np.isfinite(tr.q2)) and np.all(np.isfinite(tr.friction_work))
+    E = 0.5 * case.pivot_inertia * tr.q2dot**2 - case.weight * case.arm_length * np.cos(tr.q2)
+    bound = 1e-6 * abs(E[0] - E[-1]) + 1e-9 * np.max(np.abs(E))
+    assert np.max(np.abs((E - E[0]) - tr.friction_work)) < bound
