@@ -52,17 +52,23 @@ SAFETY, MIN_FACTOR, MAX_FACTOR, ERR_EXP = 0.9, 0.2, 10.0, -1.0 / 8.0
 
 
 @njit(cache=True)
+def _stage(kind, t, y, h, p, K, s, ytmp):
+    """Stage s of the tableau: K[s] = f(t + c_s h, y + h sum_k a_sk K[k])."""
+    for j in range(y.size):
+        acc = 0.0
+        for k in range(s):
+            acc += A[s, k] * K[k, j]
+        ytmp[j] = y[j] + h * acc
+    kernels.rhs(kind, t + C[s] * h, ytmp, p, K[s])
+
+
+@njit(cache=True)
 def _rk_step(kind, t, y, f, h, p, K, ytmp):
     """One DOP853 step: fills K[0..12], returns y_new (K[12] = f(t+h, y_new))."""
     n = y.size
     K[0, :] = f
     for s in range(1, N_STAGES):
-        for j in range(n):
-            acc = 0.0
-            for k in range(s):
-                acc += A[s, k] * K[k, j]
-            ytmp[j] = y[j] + h * acc
-        kernels.rhs(kind, t + C[s] * h, ytmp, p, K[s])
+        _stage(kind, t, y, h, p, K, s, ytmp)
     y_new = np.empty(n)
     for j in range(n):
         acc = 0.0
@@ -96,12 +102,7 @@ def _dense_coefficients(kind, t, y, y_new, f_new, h, p, K, F, ytmp):
     """Extra stages 13-15 and the interpolant coefficients F (scipy's Dop853DenseOutput)."""
     n = y.size
     for s in range(N_STAGES + 1, N_EXT):
-        for j in range(n):
-            acc = 0.0
-            for k in range(s):
-                acc += A[s, k] * K[k, j]
-            ytmp[j] = y[j] + h * acc
-        kernels.rhs(kind, t + C[s] * h, ytmp, p, K[s])
+        _stage(kind, t, y, h, p, K, s, ytmp)
     for j in range(n):
         dy = y_new[j] - y[j]
         F[0, j] = dy
