@@ -29,10 +29,12 @@ The numeric functions take ``params``, a mapping with the keys of
 :func:`params_from_case` (SI), and return floats; ``dps=`` evaluates the same
 expressions in mpmath at that many digits instead (the exact reference of the tests).
 
->>> p = params_from_case_values(m=1.0, J=0.0, r=0.01, R=0.01, L=1.0, g=9.81)
->>> q1dd, q2dd, N = sliding(0.3, 0.0, 0.0, 0.0, 0.0, p)   # R = r: the rigid pendulum about O
->>> round(q2dd, 12), round(N / 9.81, 12)                     # hanging still: N = m g cos(q1)
-(0.0, 0.955336489126)
+>>> p = params_from_case_values(m=2.0, J=0.1, r=0.01, R=0.0101, L=0.5, g=9.81, mu_k=0.1, mu_s=0.2)
+>>> [round(v, 12) + 0.0 for v in sliding(0.0, 0.0, 0.0, 0.0, 0.0, p)]   # hanging at rest: N = m g
+[0.0, 0.0, 19.62]
+>>> q2dd, N, F = rolling(0.0, 0.3, 0.0, p)       # released at rest, rolling: friction needed
+>>> abs(F) <= 0.2 * N                             # Eq. 8 with mu_s = 0.2 fails: no rolling start
+False
 """
 
 from __future__ import annotations
@@ -49,6 +51,9 @@ import sympy.physics.mechanics as me
 # Symbols.  Plain symbols for states, so the expressions lambdify directly.
 # ---------------------------------------------------------------------------------
 m, J, r, R, L, g = sp.symbols("m J r R L g", positive=True)
+#: Radial clearance R - r, kept as one symbol so that no expression ever forms R - r from
+#: expanded products (R**2 - 2 R r + r**2 would lose six digits at R/r = 1.002).
+delta = sp.Symbol("delta", positive=True)
 mu_k, mu_s = sp.symbols("mu_k mu_s", nonnegative=True)
 q1, q2, q1d, q2d, q1dd, q2dd = sp.symbols("q1 q2 q1d q2d q1dd q2dd", real=True)
 q, qd, qdd, tau = sp.symbols("q qd qdd tau", real=True)
@@ -60,7 +65,6 @@ gamma, tau_s = sp.symbols("gamma tau_s", positive=True)
 #: Radius of the friction circle (Eq. 14): mu_k r in the paper.
 rho = sp.symbols("rho", positive=True)
 
-PARAM_SYMBOLS = (m, J, r, R, L, g)
 _t = me.dynamicsymbols._t
 
 
@@ -84,7 +88,7 @@ def _two_angle() -> dict[str, Any]:
     BF.set_ang_vel(NF, U2 * NF.z)
     O = me.Point("O")
     O.set_vel(NF, 0)
-    Op = O.locatenew("O'", (R - r) * A.x)
+    Op = O.locatenew("O'", delta * A.x)
     Op.v2pt_theory(O, NF, A)
     Bs = Op.locatenew("B*", L * BF.x)
     Bs.v2pt_theory(Op, NF, BF)
@@ -101,6 +105,9 @@ def _two_angle() -> dict[str, Any]:
     kane = me.KanesMethod(NF, q_ind=[Q1, Q2], u_ind=[U1, U2], kd_eqs=kd)
     fr, frstar = kane.kanes_equations([body], loads)
     kane_eqs = [sp.trigsimp(_plain(e, *subs)) for e in (fr + frstar)]  # = 0
+    # The q1 equation carries the factor R - r of its partial velocities; dividing it out
+    # gives the tangential force balance in the form of Eq. 2 (and keeps it at R = r).
+    kane_eqs[0] = sp.expand(kane_eqs[0] / delta)
     a_Bs = Bs.acc(NF)
     # Momentum balance of B at its mass centre, m a_B* = m g n1 + F a2 - N a1.
     balance = m * a_Bs - (m * g * NF.x + F * A.y - Nc * A.x)
@@ -114,10 +121,10 @@ def _two_angle() -> dict[str, Any]:
         u_ind=[U2],
         kd_eqs=kd,
         u_dependent=[U1],
-        velocity_constraints=[(R - r) * U1 + r * U2],
+        velocity_constraints=[delta * U1 + r * U2],
     )
     fr_r, frstar_r = kane_r.kanes_equations([body], loads)
-    u1_roll = -r * U2 / (R - r)
+    u1_roll = -r * U2 / delta
     roll_subs = [(U1d, u1_roll.diff(_t)), (U1, u1_roll)]
     rolling_eq = sp.trigsimp(_plain(_plain((fr_r + frstar_r)[0], *roll_subs), *subs))
     radial_r = sp.trigsimp(_plain(_plain(balance.dot(A.x), *roll_subs), *subs))
@@ -176,9 +183,9 @@ def linear_system(name: str) -> tuple[sp.Matrix, sp.Matrix, tuple[sp.Symbol, ...
 
 @functools.lru_cache(maxsize=None)
 def solved(name: str) -> tuple[sp.Expr, ...]:
-    """The closed-form solution of :func:`linear_system` ``name`` (as a ratio of polynomials)."""
+    """The closed-form solution of :func:`linear_system` ``name`` (unsimplified: it is only evaluated)."""
     A, b, xs = linear_system(name)
-    return tuple(sp.cancel(e) for e in A.LUsolve(b))
+    return tuple(A.LUsolve(b))
 
 
 def kinetic_energy() -> sp.Expr:
@@ -264,7 +271,10 @@ def dahl_rate_expression(exponent: int = 2) -> sp.Expr:
 # The paper's printed equations (OCR text, transcribed as printed) for comparison.
 # ---------------------------------------------------------------------------------
 def paper_printed() -> dict[str, Any]:
-    """The printed equations as ``lhs - rhs`` (``= 0``) or as expressions; see EQUATIONS.md."""
+    """The printed equations as ``lhs - rhs`` (``= 0``) or as expressions; see EQUATIONS.md.
+
+    Transcribed as printed (Eq. 3 keeps its ``g L sin q2``); R is then written r + delta.
+    """
     S = sp.sign((R - r) * q1d + r * q2d)
     c21 = sp.cos(q2 - q1)
     s21 = sp.sin(q2 - q1)
@@ -289,8 +299,10 @@ def paper_printed() -> dict[str, Any]:
         + mu_k * r * m * sp.sqrt((L * qdd + g * sp.sin(q)) ** 2 + (L * qd**2 + g * sp.cos(q)) ** 2) * sp.sign(qd)
     )
     eq16 = m * (L * qd**2 + g * sp.cos(q))
-    return {"2": eq2, "3": eq3, "4": eq4, "6": eq6, "8_lhs": eq8_lhs, "8_rhs": eq8_rhs, "11": eq11,
-            "13": eq13, "14": eq14, "16": eq16}
+    out = {"2": eq2, "3": eq3, "4": eq4, "6": eq6, "8_lhs": eq8_lhs, "8_rhs": eq8_rhs, "11": eq11,
+           "13": eq13, "14": eq14, "16": eq16}
+    return {key: (tuple(e.subs(R, r + delta) for e in v) if isinstance(v, tuple) else v.subs(R, r + delta))
+            for key, v in out.items()}
 
 
 # ---------------------------------------------------------------------------------
@@ -301,7 +313,7 @@ _FORCE = _M * _L / _T**2
 DIMENSIONS = {m: _M, J: _M * _L**2, r: _L, R: _L, L: _L, g: _L / _T**2, q1: 1, q2: 1, q: 1, q1d: 1 / _T,
               q2d: 1 / _T, qd: 1 / _T, q1dd: 1 / _T**2, q2dd: 1 / _T**2, qdd: 1 / _T**2, Nc: _FORCE, F: _FORCE,
               tau: _FORCE * _L, mu_k: 1, mu_s: 1, s: 1, w: _L, d: _L, eta: _FORCE * _T / _L**2, k: 1,
-              gamma: _FORCE * _L, tau_s: _FORCE * _L, rho: _L}
+              gamma: _FORCE * _L, tau_s: _FORCE * _L, rho: _L, delta: _L}
 
 
 def term_dimensions(expr: sp.Expr, extra: Mapping[sp.Symbol, Any] | None = None) -> set[sp.Expr]:
@@ -323,8 +335,6 @@ def term_dimensions(expr: sp.Expr, extra: Mapping[sp.Symbol, Any] | None = None)
 # Numbers.
 # ---------------------------------------------------------------------------------
 PARAM_KEYS = ("m", "J", "r", "R", "L", "g", "mu_k", "mu_s", "gamma", "tau_s", "c", "k", "w", "d", "eta")
-_SYMBOL_OF = {"m": m, "J": J, "r": r, "R": R, "L": L, "g": g, "mu_k": mu_k, "mu_s": mu_s, "gamma": gamma,
-              "tau_s": tau_s, "k": k, "w": w, "d": d, "eta": eta}
 
 
 def params_from_case(case: Any) -> dict[str, float]:
@@ -349,7 +359,7 @@ def params_from_case_values(**values: float) -> dict[str, float]:
 
 
 _STATE = {"sliding": (q1, q2, q1d, q2d, s), "rolling": (q1, q2, q2d), "one_angle": (q, qd, tau)}
-_PARAMS = (m, J, r, R, L, g, mu_k, mu_s, gamma, tau_s, k, w, d, eta)
+_PARAMS = (m, J, r, R, L, g, mu_k, mu_s, gamma, tau_s, k, w, d, eta, delta)
 
 
 @functools.lru_cache(maxsize=None)
@@ -369,8 +379,13 @@ def _compiled(key: str, modules: str):
     return sp.lambdify((*args, *_PARAMS), list(exprs), modules=modules)
 
 
+def _param_values(params: Mapping[str, float]) -> list[float]:
+    """Values of `_PARAMS`; delta = R - r is formed here, once (exactly, for r < R < 2 r)."""
+    return [params["R"] - params["r"] if sym is delta else params[str(sym)] for sym in _PARAMS]
+
+
 def _call(key: str, state: tuple, params: Mapping[str, float], dps: int | None) -> tuple:
-    pv = [params[str(sym)] for sym in _PARAMS]
+    pv = _param_values(params)
     if dps is None:
         return tuple(float(v) for v in _compiled(key, "math")(*map(float, state), *map(float, pv)))
     with mpmath.workdps(dps):
@@ -434,14 +449,19 @@ def friction_circle(q: float, qd: float, params: Mapping[str, float], radius: fl
 
     With I = m L^2 + J, G = m g L sin q, k = rho m, P = L q'^2 + g cos q, Eq. 14 reads
     I a + G = -sign(q') k sqrt((L a + g sin q)^2 + P^2).  Its residual increases strictly in a
-    (slope >= I - k L > 0 since rho < L), so the root is unique; it is the root of the squared
-    (quadratic) equation on which I a + G has the sign of -q'.
+    (slope >= I - k L), so the root is unique while k L < I, i.e. rho m L < m L^2 + J; it is the
+    root of the squared (quadratic) equation on which I a + G has the sign of -q'.  Otherwise
+    (the mass centre inside the friction circle, rho > L + J/(m L)) Eq. 14 has no root or two
+    at some states, a Painleve-type paradox of the model: ValueError.
     """
     rad = friction_circle_radius(params) if radius is None else radius
     with mpmath.workdps(dps):
         mp = {key: mpmath.mpf(params[key]) for key in ("m", "J", "L", "g")}
         qm, qdm, kk = mpmath.mpf(q), mpmath.mpf(qd), mpmath.mpf(rad) * mp["m"]
         I = mp["m"] * mp["L"] ** 2 + mp["J"]
+        if not kk * mp["L"] < I:
+            raise ValueError(f"Eq. 14 is not uniquely solvable: rho m L = {float(kk * mp['L']):.6g} >= "
+                             f"m L^2 + J = {float(I):.6g}")
         G = mp["m"] * mp["g"] * mp["L"] * mpmath.sin(qm)
         gs = mp["g"] * mpmath.sin(qm)
         P = mp["L"] * qdm**2 + mp["g"] * mpmath.cos(qm)
@@ -462,23 +482,27 @@ def energy(q1: float, q2: float, q1d: float, q2d: float, params: Mapping[str, fl
     return _call("energy", (q1, q2, q1d, q2d), params, dps)
 
 
-def rolling_entry(q1: float, q2: float, q1d: float, q2d: float, params: Mapping[str, float]) -> tuple:
+def rolling_entry(q1: float, q2: float, q1d: float, q2d: float, params: Mapping[str, float],
+                  dps: int = 50) -> tuple:
     """Remove a leftover slip by a tangential impulse P a2 at C (the reference's choice on entering rolling).
 
     The impulse changes the generalized momenta by P w, w = (R - r, r) (the partial velocities of C
     along a2), so u+ = u + P M^-1 w with P = -(w . u) / (w M^-1 w): the M-orthogonal projection onto
-    (R - r) q1' + r q2' = 0.  Returns ``(q1'+, q2'+, P, energy_lost)``, energy_lost =
-    (w . u)^2 / (2 w M^-1 w) >= 0.
+    (R - r) q1' + r q2' = 0, the smallest kinetic-energy change that satisfies it.  Returns
+    ``(q1'+, q2'+, P, energy_lost)`` in mpmath, energy_lost = (w . u)^2 / (2 w M^-1 w) >= 0.
     """
-    M = _call("mass_matrix", (q1, q2), params, None)
-    M11, M12, M21, M22 = M
-    det = M11 * M22 - M12 * M21
-    w1, w2 = params["R"] - params["r"], params["r"]
-    Mi_w = ((M22 * w1 - M12 * w2) / det, (-M21 * w1 + M11 * w2) / det)
-    wMw = w1 * Mi_w[0] + w2 * Mi_w[1]
-    slip = w1 * q1d + w2 * q2d
-    P = -slip / wMw
-    return q1d + P * Mi_w[0], q2d + P * Mi_w[1], P, slip * slip / (2.0 * wMw)
+    pv = _param_values(params)
+    with mpmath.workdps(dps):
+        M = mpmath.matrix(2, 2)
+        vals = _compiled("mass_matrix", "mpmath")(mpmath.mpf(q1), mpmath.mpf(q2), *map(mpmath.mpf, pv))
+        for i, v in enumerate(vals):
+            M[i // 2, i % 2] = v
+        wv = mpmath.matrix([mpmath.mpf(params["R"]) - mpmath.mpf(params["r"]), mpmath.mpf(params["r"])])
+        Mi_w = mpmath.lu_solve(M, wv)
+        wMw = wv[0] * Mi_w[0] + wv[1] * Mi_w[1]
+        slip = wv[0] * mpmath.mpf(q1d) + wv[1] * mpmath.mpf(q2d)
+        P = -slip / wMw
+        return q1d + P * Mi_w[0], q2d + P * Mi_w[1], P, slip**2 / (2 * wMw)
 
 
 # ---------------------------------------------------------------------------------
@@ -488,12 +512,10 @@ def _abs_bound(expr: sp.Expr) -> sp.Expr:
     """Running-error majorant of an expression: every sum becomes a sum of magnitudes.
 
     sin and cos are bounded by 1 (this also covers the round-off of their arguments), a
-    divisor keeps its value (it is a single well-conditioned quantity here, e.g. R - r, which
-    floating point subtracts exactly since r < R < 2r), and R - r stays one quantity.
+    divisor keeps its value (here it is a single well-conditioned quantity, e.g. R - r), and
+    the clearance delta = R - r is one quantity (floating point forms R - r exactly when
+    r < R < 2r, Sterbenz's lemma).
     """
-    cl = sp.Symbol("clearance_", positive=True)
-    expr = expr.subs(R, r + cl)
-
     def walk(e):
         if e.is_Add:
             return sp.Add(*[walk(a) for a in e.args])
@@ -509,7 +531,7 @@ def _abs_bound(expr: sp.Expr) -> sp.Expr:
             return sp.Integer(1)
         return sp.Abs(e)
 
-    return walk(sp.expand(expr)).subs(cl, R - r)
+    return walk(sp.expand(expr))
 
 
 @functools.lru_cache(maxsize=None)
@@ -531,7 +553,7 @@ def roundoff_scale(name: str, state: tuple, params: Mapping[str, float], dps: in
     the running-error majorants of :func:`_abs_bound`.
     """
     fA, fabsA, fabsb = _bound_system(name)
-    pv = [params[str(sym)] for sym in _PARAMS]
+    pv = _param_values(params)
     with mpmath.workdps(dps):
         args = [mpmath.mpf(v) for v in (*state, *pv)]
         A = mpmath.matrix(fA(*args).tolist())
