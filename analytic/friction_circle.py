@@ -5,8 +5,9 @@ R being the resultant of the gravity and inertia forces on the pendulum (Eq. 13)
         + mu_k r m [(L q'' + g sin q)^2 + (L q'^2 + g cos q)^2]^(1/2) sgn q' = 0    (14)
 
 Eq. 14 is implicit in q''.  f(a) = (m L^2 + J) a + m g L sin q + k |R|(a), k = mu_k r sgn q',
-is strictly increasing (|k| m L < m L^2 + J), so it has one root, found by Newton's
-method to round-off.  Stuck state: at q' = 0 the pendulum stays at rest if the
+is strictly increasing when mu_k r m L < m L^2 + J (then it has exactly one root, found by
+Newton's method to round-off); otherwise some states have no solution (a Painleve-type
+paradox), and such a case is refused.  Stuck state: at q' = 0 the pendulum stays at rest if the
 friction can hold it, m g L |sin q| <= mu_k r m g (|R| = m g at rest), and then for
 ever, since nothing else acts.
 """
@@ -18,6 +19,7 @@ from numba import njit
 
 from . import kernels, one_angle
 from .case import Case
+from .errors import CaseError
 
 DESCRIPTION = "Friction circle, radius mu_k r (Eqs. 13-14), implicit in q'', one angle"
 
@@ -83,5 +85,8 @@ def _stays_stuck(y, p) -> bool:
 def simulate(case: Case, t_end: float = 15.0, sample_dt: float | None = 1e-4, rtol: float = 1e-10,
              atol: float | None = None, progress=None):
     """Run Eq. 14 from the case's q2 initial state."""
+    if case.mu_kinetic * case.journal_radius * case.mass * case.arm_length >= case.pivot_inertia:
+        raise CaseError("mu_kinetic", "the friction circle (Eq. 14) has no unique q'' when mu_k r m L >= m L^2 + J; "
+                        "lower mu_kinetic or journal_radius")
     return one_angle.run("friction-circle", case, kernels.FRICTION_CIRCLE, params(case), [], _outputs, _stays_stuck,
                          t_end=t_end, sample_dt=sample_dt, rtol=rtol, atol=atol)

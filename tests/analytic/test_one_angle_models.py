@@ -104,3 +104,13 @@ def test_viscous_power_law_contact_loss_reported(paper):
     assert tr.meta["status"] == 1 and "load" in tr.meta["message"]
     with pytest.raises(SimulationError, match="no bearing load"):
         viscous.simulate_power_law(paper.with_values(q2_initial=np.radians(179.0)), t_end=1.0)
+
+
+def test_friction_circle_refuses_a_case_without_a_unique_solution(paper):
+    # mu_k r m L >= m L^2 + J: Eq. 14 has states with no q'' at all
+    from analytic.errors import CaseError
+
+    heavy = paper.with_values(mu_kinetic=0.9, mu_static=0.9, journal_radius=0.5, bearing_radius=0.5001,
+                              centroidal_inertia=1e-4, arm_length=0.3)
+    with pytest.raises(CaseError, match="^mu_kinetic: the friction circle"):
+        friction_circle.simulate(heavy, t_end=0.1)
