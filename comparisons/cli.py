@@ -88,6 +88,34 @@ def cmd_simulate(args) -> int:
     return 0 if tr.meta.get("status", 0) == 0 else 1
 
 
+def cmd_report(args) -> int:
+    """Run the comparison and write the report; 0 all pass, 1 some fail (report still written), 2 bad input."""
+    from . import report
+    from .comparison import ClearanceStudy, Comparison, WorkPrecision, run_comparison
+
+    models = None if args.models is None else [m.strip() for m in args.models.split(",") if m.strip()]
+    if args.t_end <= 0 or not args.t_end < float("inf"):
+        raise BearingError(f"--t-end: must be a positive number of seconds, got {args.t_end:g}")
+    comp = Comparison(
+        case=args.case, models=models, reference=args.reference, t_end=args.t_end, overrides=_overrides(args.set),
+        work_precision=None if args.no_work_precision else WorkPrecision(t_end=min(args.wp_t_end, args.t_end)),
+        clearance=None if args.no_clearance else ClearanceStudy(t_end=min(5.0, args.t_end)),
+    )
+    from .units import load_case
+
+    case = load_case(comp.case, **dict(comp.overrides))  # bad input fails here, before anything runs
+    outdir = Path(args.output) if args.output else Path("reports") / case.name
+    printer = report.ProgressPrinter()
+    try:
+        result = run_comparison(comp, jobs=args.jobs, timeout=args.timeout, progress=printer)
+    finally:
+        printer.close()
+    print("writing figures and tables ...", file=sys.stderr)
+    report.write_report(result, outdir, snippet=args.readme_snippet)
+    print(report.summary_text(result, outdir))
+    return report.exit_code(result)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="bearing-crosscheck", description=__doc__.splitlines()[0].strip("`. "))
     sub = parser.add_subparsers(dest="command", required=True)
@@ -101,6 +129,24 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", help="write the trajectory as CSV")
     p.add_argument("--plot", help="write a figure (PNG): paper Fig. 2 for two-angle models, Fig. 3 otherwise")
     p.set_defaults(func=cmd_simulate)
+
+    p = sub.add_parser("report", help="compare models and engines with the reference and write the report",
+                       description="Writes DIR/index.html, DIR/report.md, DIR/metrics.json and DIR/figures/*.png. "
+                                   "Exit code 0: every checked metric passes; 1: some fail (the report is still "
+                                   "written); 2: bad input.")
+    _case_args(p)
+    p.add_argument("--models", help="comma-separated models and engines (default: all registered)")
+    p.add_argument("--reference", default="coulomb", help="reference model (default coulomb)")
+    p.add_argument("--t-end", type=float, default=15.0, help="simulated time, s (default 15)")
+    p.add_argument("-o", "--output", metavar="DIR", help="output directory (default reports/<case>/)")
+    p.add_argument("--jobs", type=int, default=None, help="worker processes (default: min(2, CPUs)); 1 runs in this process")
+    p.add_argument("--timeout", type=float, default=120.0, help="per-run timeout, s (default 120)")
+    p.add_argument("--wp-t-end", type=float, default=3.0, help="simulated time of the work-precision runs, s (default 3)")
+    p.add_argument("--no-work-precision", action="store_true", help="skip the work-precision study")
+    p.add_argument("--no-clearance", action="store_true", help="skip the R/r study of the rolling claim")
+    p.add_argument("--readme-snippet", metavar="PATH",
+                   help="also write the README snippet (headline figure, discrepancy table), links relative to the current directory")
+    p.set_defaults(func=cmd_report)
     return parser
 
 

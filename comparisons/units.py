@@ -84,6 +84,10 @@ def flatten(data: Mapping[str, Any], where: str) -> tuple[dict[str, Any], dict[s
     flat: dict[str, Any] = {}
     engines: dict[str, dict[str, Any]] = {}
     for key, value in data.items():
+        if key == "tolerances":  # read by `load_tolerances`, not part of the Case
+            if not isinstance(value, dict):
+                raise CaseError("tolerances", "expected a [tolerances] table (metric = tolerance)")
+            continue
         if key == "engines":
             if not isinstance(value, dict) or not all(isinstance(v, dict) for v in value.values()):
                 raise CaseError("engines", "expected [engines.<name>] tables of settings")
@@ -163,3 +167,58 @@ def load_case(case: str | Path = "paper", **overrides: Any) -> Case:
         else:
             flat[key] = value
     return build_case(flat, engines, path.stem)
+
+
+def load_tolerances(case: str | Path = "paper", units: Mapping[str, str] | None = None) -> dict[str, dict[str, float]]:
+    """The ``[tolerances]`` table of a case file, converted once to the metrics' units.
+
+    Returns ``{"*": {metric: value}, "<model>": {metric: value}}``: top-level keys apply
+    to every model and ``[tolerances.<model>]`` sub-tables to one.  A value is a number
+    (in the metric's unit) or a quantity string (``"0.1 deg"``) converted with pint to
+    ``units[metric]``.  A case given as a `Case` object or without a table gives ``{}``.
+
+    >>> load_tolerances("paper")
+    {}
+    """
+    if not isinstance(case, (str, Path)):
+        return {}
+    path = Path(case)
+    if path.suffix != ".toml" and not path.exists():
+        load_case(case)  # the one-line error for an unknown name
+        path = CASES_DIR / f"{case}.toml"
+    try:
+        table = tomllib.loads(path.read_text()).get("tolerances", {})
+    except (OSError, tomllib.TOMLDecodeError) as exc:
+        raise CaseError("case", f"cannot read {str(path)!r}: {exc}") from None
+    if not isinstance(table, dict):
+        raise CaseError("tolerances", "expected a [tolerances] table (metric = tolerance)")
+    units = dict(units or {})
+    out: dict[str, dict[str, float]] = {}
+
+    def convert(where: str, metric: str, value: Any) -> float:
+        if units and metric not in units:
+            hint = difflib.get_close_matches(metric, sorted(units), n=1)
+            raise CaseError(where, "unknown metric" + (f"; did you mean {hint[0]!r}?" if hint else ""))
+        unit = units.get(metric)
+        if isinstance(value, bool):
+            raise CaseError(where, f"expected a number or a quantity string, got {value!r}")
+        if isinstance(value, (int, float)):
+            number = float(value)
+        elif isinstance(value, str):
+            pint_unit = {"%": "percent", "count": "dimensionless", "1": "dimensionless", "": "dimensionless"}.get(unit or "", unit)
+            try:
+                number = float(registry().Quantity(value.strip()).to(pint_unit).magnitude)
+            except Exception as exc:  # pint raises several types
+                raise CaseError(where, f"cannot read {value!r} in {unit or 'a plain number'} ({type(exc).__name__})") from None
+        else:
+            raise CaseError(where, f"expected a number or a quantity string, got {type(value).__name__}")
+        if not math.isfinite(number) or number < 0:
+            raise CaseError(where, f"must be a finite non-negative number, got {value!r}")
+        return number
+
+    for key, value in table.items():
+        if isinstance(value, dict):
+            out[key] = {m: convert(f"tolerances.{key}.{m}", m, v) for m, v in value.items()}
+        else:
+            out.setdefault("*", {})[key] = convert(f"tolerances.{key}", key, value)
+    return out

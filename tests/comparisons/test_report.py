@@ -1,0 +1,319 @@
+"""The report's structure (comparisons/report.py, comparison.py, claims.py, the `report` command),
+on a short run of one engine and one model, and the HTML in a real headless browser."""
+
+import json
+import shutil
+import tempfile
+import textwrap
+from html.parser import HTMLParser
+
+import pytest
+
+import engines
+from comparisons import cli, registry
+from comparisons import report as R
+from comparisons.claims import check_claims
+from comparisons.comparison import ClearanceStudy, Comparison, WorkPrecision, run_comparison
+from comparisons.metrics import CATALOGUE
+
+ENGINE = next((e for e in ("exudyn", "pymunk-tangent", "pymunk-ring") if e in registry.available()), None)
+needs_engine = pytest.mark.skipif(ENGINE is None, reason="no engine installed (pip install exudyn pymunk)")
+CLAIM_IDS = {"q1-high-frequency", "sticking-each-swing-end", "rolling-brief", "q2-dissipative", "dahl-same",
+             "friction-circle-damped", "viscous-reproduces", "gross-motion-equal", "rolling-grows-with-clearance"}
+
+
+@pytest.fixture(scope="module")
+def short(tmp_path_factory):
+    """One engine and one model over 1 s, a small work-precision study and clearance study."""
+    models = [m for m in (ENGINE, "dahl") if m]
+    comp = Comparison(models=models, t_end=1.0, work_precision=WorkPrecision(t_end=0.5, factors=(2.0, 1.0)),
+                      clearance=ClearanceStudy(ratios=(1.002, 1.05), t_end=1.0))
+    result = run_comparison(comp, jobs=2, timeout=120)
+    out = tmp_path_factory.mktemp("report") / "short"
+    files = R.write_report(result, out, snippet=out.parent / "README_SNIPPET.md", snippet_root=out.parent)
+    return result, files
+
+
+# --------------------------------------------------------------------------- files and JSON
+def test_report_writes_every_file(short):
+    result, files = short
+    for f in (files.index, files.markdown, files.metrics):
+        assert f.is_file() and f.stat().st_size > 1000
+    pngs = {p.name for p in (files.outdir / "figures").glob("*.png")}
+    expected = {"fig2_coulomb.png", "fig3_models.png", "swing_end_zoom.png", "amplitudes.png", "energy.png",
+                "rolling_vs_clearance.png", "pair_dahl.png"}
+    if ENGINE:
+        expected |= {R.HEADLINE, "work_precision.png", f"pair_{ENGINE}.png"}
+    assert expected <= pngs
+    assert all(f.file for f in files.figures), [f.caption for f in files.figures if not f.file]
+
+
+def test_metrics_json_has_every_metric_with_tolerance_and_verdict(short):
+    result, files = short
+    text = files.metrics.read_text()
+    doc = json.loads(text)
+    assert text == R.dumps(doc)  # sorted keys, stable format
+    assert {"case", "comparison", "pairs", "claims", "work_precision", "versions", "summary", "volatile",
+            "equation_corrections", "figures"} <= set(doc)
+    assert doc["case"]["name"] == "paper" and doc["comparison"]["reference"] == "coulomb"
+    for name, pair in doc["pairs"].items():
+        assert pair["status"] == "ok", pair
+        assert set(pair["metrics"]) == set(CATALOGUE)
+        for m in pair["metrics"].values():
+            assert {"unit", "value", "tolerance", "passed", "definition", "detail", "note"} == set(m)
+            assert m["passed"] in (True, False, None)
+            assert m["definition"]
+        assert set(pair["tolerances"]) == set(CATALOGUE)
+        assert all(t["derivation"] for t in pair["tolerances"].values())
+    if ENGINE:
+        eng = doc["pairs"][ENGINE]
+        assert eng["kind"] == "engine" and eng["metrics"]["swing_amplitude_error"]["tolerance"] == 0.1
+        assert eng["versions"] and eng["case_changes"].get("mu_static", {}).get("aligned") == pytest.approx(0.13)
+        assert {w["dt_factor"] for w in doc["work_precision"]} == {2.0, 1.0}
+        assert all(w["swing_amplitude_error_deg"] is not None for w in doc["work_precision"])
+    assert all(m["tolerance"] is None for m in doc["pairs"]["dahl"]["metrics"].values())
+    assert {c["id"] for c in doc["claims"]} == CLAIM_IDS
+    assert all(c["verdict"] in ("holds", "does not hold", "not checked") for c in doc["claims"])
+    assert doc["versions"]["numpy"] and "machine" in doc["volatile"]["timing"]
+    assert doc["summary"]["exit_code"] == R.exit_code(result) == (0 if result.passed else 1)
+    assert "wall_time" not in json.dumps(R.reproducible_part(doc))
+
+
+class _Page(HTMLParser):
+    def __init__(self):
+        super().__init__()
+        self.imgs, self.ids, self.links, self.tables = [], set(), [], 0
+
+    def handle_starttag(self, tag, attrs):
+        a = dict(attrs)
+        if tag == "img":
+            self.imgs.append(a.get("src"))
+        if tag == "a" and a.get("href"):
+            self.links.append(a["href"])
+        if "id" in a:
+            self.ids.add(a["id"])
+        self.tables += tag == "table"
+
+
+def test_html_is_self_contained_and_complete(short):
+    result, files = short
+    page = _Page()
+    page.feed(files.index.read_text())
+    assert {"discrepancy", "alignment", "claims", "equations", "figures", "metrics", "run"} <= page.ids
+    assert page.tables >= 6
+    assert page.imgs and all((files.outdir / src).is_file() for src in page.imgs)
+    assert not any(src.startswith(("http:", "https:", "/")) for src in page.imgs)
+    for href in page.links:
+        if not href.startswith("#"):
+            assert (files.outdir / href).is_file(), href
+    html = files.index.read_text()
+    for p in result.pairs:
+        assert f"<th>{p.model}</th>" in html
+
+
+def test_markdown_and_readme_snippet_show_the_same_discrepancy_table(short):
+    result, files = short
+    md = files.markdown.read_text()
+    header, rows, _ = R.discrepancy_table(result)
+    table = R._md_table(header, rows)
+    assert "## Discrepancy table" in md and table in md
+    snippet = (files.outdir.parent / "README_SNIPPET.md").read_text()
+    assert table in snippet
+    if ENGINE:
+        assert f"](short/figures/{R.HEADLINE})" in snippet
+        assert f"![Engines against the reference](figures/{R.HEADLINE})" in md
+
+
+def test_claims_have_numbers(short):
+    result, _ = short
+    claims = {c.id: c for c in check_claims(result)}
+    assert set(claims) == CLAIM_IDS
+    assert claims["q1-high-frequency"].numbers["ratio"] > 100
+    assert claims["rolling-grows-with-clearance"].numbers["runs"][1]["ratio"] == 1.05
+    assert all(c.finding for c in claims.values() if c.verdict != "not checked")
+
+
+def test_terminal_summary(short):
+    result, files = short
+    text = R.summary_text(result, files.outdir)
+    for p in result.pairs:
+        assert p.model in text
+    assert "paper's claims" in text and f"exit code {R.exit_code(result)}" in text
+
+
+# --------------------------------------------------------------------------- reproducibility
+def test_metrics_json_is_reproducible(tmp_path):
+    models = [m for m in (ENGINE, "dahl") if m]
+    docs = []
+    for i in range(2):
+        comp = Comparison(models=models, t_end=0.3, work_precision=None, clearance=None)
+        result = run_comparison(comp, jobs=2)
+        files = R.write_report(result, tmp_path / str(i), jobs=1)
+        docs.append(json.loads(files.metrics.read_text()))
+    assert R.dumps(R.reproducible_part(docs[0])) == R.dumps(R.reproducible_part(docs[1]))
+
+
+# --------------------------------------------------------------------------- failures
+FAKES = textwrap.dedent('''
+    import os, time
+    import numpy as np
+    from analytic.trajectory import Trajectory, uniform_grid
+    from engines.base import Capabilities
+
+    class _Fake:
+        description = "fake engine for the report tests"
+        capabilities = Capabilities(False, True, "rigid")
+        def versions(self): return {"fake": "0"}
+        def default_settings(self, case): return {"dt": 1e-4}
+        def aligned_case(self, case): return case
+        def alignment_notes(self, case): return ["a fake engine"]
+
+    class Exploding(_Fake):
+        name = "fake-exploding"
+        def simulate(self, case, t_end=15.0, sample_dt=1e-4, progress=None, **kw):
+            raise RuntimeError("boom at t = 0.1 s")
+
+    class NotANumber(_Fake):
+        name = "fake-nan"
+        def simulate(self, case, t_end=15.0, sample_dt=1e-4, progress=None, **kw):
+            t = uniform_grid(t_end, sample_dt)
+            q = np.where(t < t_end / 2, 0.1, np.nan)
+            return Trajectory(t=t, q1=q, q2=q, q1dot=q, q2dot=q, normal_force=q, slip=q,
+                              phase=np.full(t.size, "sliding"), meta={"model": self.name, "status": 0})
+
+    class Sleeper(_Fake):
+        name = "fake-sleeper"
+        def simulate(self, case, t_end=15.0, sample_dt=1e-4, progress=None, **kw):
+            while True:
+                time.sleep(0.02)
+                if progress is not None:
+                    progress(0.0, t_end)
+
+    class Crash(_Fake):
+        name = "fake-crash"
+        def simulate(self, case, t_end=15.0, sample_dt=1e-4, progress=None, **kw):
+            os._exit(3)
+''')
+
+
+@pytest.fixture
+def fakes(tmp_path, monkeypatch):
+    (tmp_path / "bc_fake_engines.py").write_text(FAKES)
+    monkeypatch.syspath_prepend(str(tmp_path))
+    names = {"fake-exploding": "Exploding", "fake-nan": "NotANumber", "fake-sleeper": "Sleeper", "fake-crash": "Crash"}
+    for name, cls in names.items():
+        monkeypatch.setitem(engines.ENGINES, name, f"bc_fake_engines:{cls}")
+        monkeypatch.setitem(engines.REQUIRES, name, ("numpy", "pip install numpy"))
+    registry.get.cache_clear()
+    yield list(names)
+    registry.get.cache_clear()
+
+
+@pytest.mark.parametrize("jobs", [2, 1])
+def test_failing_engines_do_not_lose_the_report(fakes, tmp_path, jobs):
+    models = [m for m in fakes if jobs > 1 or m != "fake-crash"] + ["dahl"]
+    comp = Comparison(models=models, t_end=0.2, work_precision=None, clearance=None, claims=False)
+    result = run_comparison(comp, jobs=jobs, timeout=2.0)
+    rows = {p.model: p for p in result.pairs}
+    assert rows["fake-exploding"].status == "failed" and "RuntimeError: boom at t = 0.1 s" in rows["fake-exploding"].message
+    assert rows["fake-nan"].status == "nan" and "non-finite" in rows["fake-nan"].message
+    assert rows["fake-sleeper"].status == "timeout"
+    if jobs > 1:
+        assert rows["fake-crash"].status == "failed" and "exit code 3" in rows["fake-crash"].message
+    assert rows["dahl"].status == "ok" and rows["dahl"].metrics
+    assert not result.passed and R.exit_code(result) == 1
+    files = R.write_report(result, tmp_path / "out", jobs=1)
+    doc = json.loads(files.metrics.read_text())
+    assert doc["pairs"]["fake-exploding"]["message"].startswith("RuntimeError")
+    assert set(doc["summary"]["failed"]) >= {"fake-exploding", "fake-nan", "fake-sleeper"}
+    assert "timeout" in files.index.read_text() and "timeout" in R.summary_text(result)
+
+
+def test_unavailable_engine_is_a_row_not_a_crash(monkeypatch):
+    monkeypatch.setitem(engines.ENGINES, "fake-missing", "bc_not_there:Engine")
+    monkeypatch.setitem(engines.REQUIRES, "fake-missing", ("bc_no_such_package", "pip install bc-no-such-package"))
+    registry.get.cache_clear()
+    try:
+        result = run_comparison(Comparison(models=["fake-missing", "dahl"], t_end=0.1, work_precision=None,
+                                           clearance=None, claims=False), jobs=1)
+    finally:
+        registry.get.cache_clear()
+    row = result.pairs[0]
+    assert row.status == "unavailable" and "pip install bc-no-such-package" in row.message
+    assert row.passed is False  # it was asked for by name
+
+
+# --------------------------------------------------------------------------- the command
+def test_report_command_exit_codes(tmp_path, capsys):
+    assert cli.main(["report", "--models", "no-such-engine"]) == 2
+    assert "unknown model 'no-such-engine'" in capsys.readouterr().err
+    assert cli.main(["report", "--case", "no-such-case"]) == 2
+    assert cli.main(["report", "--t-end", "-1"]) == 2
+    out = tmp_path / "dahl"
+    code = cli.main(["report", "--models", "dahl", "--t-end", "0.3", "-o", str(out), "--no-work-precision",
+                     "--no-clearance", "--jobs", "1"])
+    captured = capsys.readouterr()
+    assert code == 0, captured  # dahl is informational: nothing checked can fail
+    assert (out / "index.html").is_file() and (out / "metrics.json").is_file()
+    assert "runs to do" in captured.err and "dahl" in captured.out and "exit code 0" in captured.out
+
+
+# --------------------------------------------------------------------------- equations table
+def test_equation_corrections_table(tmp_path):
+    rows, note = R.equation_corrections(tmp_path / "EQUATIONS.md")
+    assert rows == [] and "does not exist yet" in note
+    (tmp_path / "EQUATIONS.md").write_text("# Equations\n\nNo table here.\n")
+    rows, note = R.equation_corrections(tmp_path / "EQUATIONS.md")
+    assert rows == [] and "no table" in note
+    (tmp_path / "EQUATIONS.md").write_text(textwrap.dedent("""\
+        # Equations
+
+        | Eq. | Paper prints | Correct | Effect |
+        |---|---|---|---|
+        | 3 | `g L sin q2` inside the bracket | `g sin q2` | wrong units otherwise |
+        | 9 | `-mu_k N sign(...)` | `+mu_k N sign(...)` | friction direction at break-away |
+
+        Text after.
+        """))
+    rows, note = R.equation_corrections(tmp_path / "EQUATIONS.md")
+    assert [r["eq"] for r in rows] == ["3", "9"] and rows[0]["correct"] == "`g sin q2`" and "2 rows" in note
+
+
+# --------------------------------------------------------------------------- in a real browser
+def _browser():
+    try:
+        from selenium import webdriver
+        from selenium.webdriver.chrome.service import Service
+    except ImportError:
+        pytest.skip("selenium is not installed")
+    binary = next((shutil.which(b) for b in ("chromium", "chromium-browser", "google-chrome") if shutil.which(b)), None)
+    driver = shutil.which("chromedriver")
+    if not binary or not driver:
+        pytest.skip("chromium or chromedriver not installed (apt-get install -y chromium chromium-driver)")
+    opts = webdriver.ChromeOptions()
+    for arg in ("--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
+                "--disable-component-update", "--disable-sync", "--no-first-run"):
+        opts.add_argument(arg)
+    profile = tempfile.mkdtemp(prefix="bc-chromium-")
+    opts.add_argument(f"--user-data-dir={profile}")
+    opts.binary_location = binary
+    opts.set_capability("goog:loggingPrefs", {"browser": "ALL"})
+    return webdriver.Chrome(options=opts, service=Service(driver)), profile
+
+
+def test_html_report_in_a_headless_browser(short):
+    _, files = short
+    browser, profile = _browser()
+    try:
+        browser.get(files.index.resolve().as_uri())
+        assert browser.execute_script("return document.readyState") == "complete"
+        assert "bearing-crosscheck report" in browser.title
+        images = browser.execute_script(
+            "return Array.from(document.images).map(i => [i.getAttribute('src'), i.complete, i.naturalWidth])")
+        assert images and all(ok and width > 100 for _, ok, width in images), images
+        errors = [e for e in browser.get_log("browser") if e["level"] in ("SEVERE", "WARNING")]
+        assert not errors, errors
+        assert browser.execute_script("return document.querySelectorAll('#discrepancy ~ div table').length") > 0
+    finally:
+        browser.quit()
+        shutil.rmtree(profile, ignore_errors=True)
