@@ -202,9 +202,11 @@ fig = plotting.paper_figure_2(tr)
 # blurred by the fast oscillation, and jumps at every swing end: that is where the contact rolls.
 #
 # Two things to look at.  First, **where the contact sits while sliding**: the contact force (N and
-# F together) must be inclined to the normal by the friction angle $\varphi = \arctan\mu_k$, so C
-# sits about $\varphi$ to one side of the arm, the side set by the sliding direction.  Second, the
-# **fast part of q1**: its frequency, against the estimate f1.
+# F together) is inclined to the normal by the friction angle $\varphi = \arctan\mu_k$, and it
+# balances the load on the journal, so C sits $\varphi$ to one side of the load line, the side set
+# by the sliding direction.  The load line is close to the arm; it tilts away from it while the
+# pendulum accelerates, which makes q1 - q2 ramp within each half swing around $\pm\varphi$.
+# Second, the **fast part of q1**: its frequency, against the estimate f1.
 
 # %%
 sliding = tr.phase == "sliding"
@@ -239,9 +241,9 @@ for a in ax:
 fig.tight_layout()
 
 # %% [markdown]
-# The fast oscillation is measured faster than f1 while the pendulum swings through the bottom:
-# f1 assumed the bearing carries mg, but there it carries mg plus the centripetal load
-# (N / mg above reaches about 1.5), and q1 is a pendulum in that stronger "gravity".
+# The fast oscillation is measured faster than f1: f1 assumed the bearing carries mg, but through
+# the bottom of a swing it carries mg plus the centripetal load (N / mg above, seen through the
+# chatter, reaches about 1.5 in the first swing), and q1 is a pendulum in that stronger "gravity".
 # Notebook 4 follows f1 as the clearance changes.
 #
 # ## Zoom on a swing end
