@@ -23,6 +23,7 @@ array([0.5, 1. ])
 
 from __future__ import annotations
 
+import gzip
 import io
 import json
 import math
@@ -165,17 +166,18 @@ class Trajectory:
 
     # Files -------------------------------------------------------------------------
     def to_csv(self, path: str | Path | None = None) -> str:
-        """CSV with a ``# meta: {json}`` first line; returns the text, writes it if `path`."""
+        """CSV with a ``# meta: {json}`` first line; returns the text, writes it if `path`
+        (gzip-compressed if the path ends in ``.gz``)."""
         buf = io.StringIO()
         buf.write("# meta: " + json.dumps(_jsonable(self.meta), sort_keys=True) + "\n")
         buf.write(_HEADER + "\n")
-        cols = [self.t] + [getattr(self, c) for c in CHANNELS]
-        for row in zip(*cols, self.phase):
-            buf.write(",".join(repr(float(v)) for v in row[:-1]) + "," + row[-1] + "\n")
+        cols = [list(map(repr, getattr(self, c).tolist())) for c in ("t", *CHANNELS)]
+        buf.writelines(",".join(row) + "\n" for row in zip(*cols, self.phase.tolist()))
         text = buf.getvalue()
         if path is not None:
             _atomic_write(Path(path), text)
         return text
+
 
     @classmethod
     def from_csv(cls, path_or_text: str | Path) -> "Trajectory":
@@ -183,26 +185,26 @@ class Trajectory:
         p = Path(path_or_text) if not str(path_or_text).startswith("# meta:") else None
         where = str(p) if p else "trajectory text"
         try:
-            text = p.read_text() if p else str(path_or_text)
-        except OSError as exc:
-            raise TrajectoryFormatError(f"{where}: cannot read ({exc.strerror})") from None
+            text = (gzip.decompress(p.read_bytes()).decode() if p.suffix == ".gz" else p.read_text()) if p else str(path_or_text)
+        except (OSError, EOFError) as exc:
+            raise TrajectoryFormatError(f"{where}: cannot read ({getattr(exc, 'strerror', None) or exc})") from None
         lines = text.splitlines()
         if len(lines) < 2 or not lines[0].startswith("# meta: ") or lines[1] != _HEADER:
             raise TrajectoryFormatError(f"{where}: not a bearing-crosscheck trajectory CSV (meta line and header expected)")
         try:
             meta = json.loads(lines[0][len("# meta: "):])
-            rows = [ln.split(",") for ln in lines[2:] if ln]
+            rows = [ln for ln in lines[2:] if ln]
             width = len(CHANNELS) + 2
-            if any(len(r) != width for r in rows):
+            if any(ln.count(",") != width - 1 for ln in rows):
                 raise ValueError("row with a wrong number of columns")
-            num = np.array([[float(v) for v in r[:-1]] for r in rows], dtype=float).reshape(-1, width - 1)
+            num = np.loadtxt(rows, delimiter=",", usecols=range(width - 1), ndmin=2).reshape(-1, width - 1)
         except ValueError as exc:
             raise TrajectoryFormatError(f"{where}: truncated or damaged ({exc})") from None
         expected = meta.get("n_samples")
         if expected is not None and expected != len(rows):
             raise TrajectoryFormatError(f"{where}: truncated: {len(rows)} rows, meta says n_samples={expected}")
         cols = dict(zip(("t", *CHANNELS), num.T))
-        return cls(**cols, phase=np.array([r[-1] for r in rows]), meta=meta)
+        return cls(**cols, phase=np.array([r.rsplit(",", 1)[1] for r in rows]), meta=meta)
 
     def with_meta(self, **items: Any) -> "Trajectory":
         """A copy with entries added to `meta`."""
@@ -234,8 +236,12 @@ def _jsonable(obj: Any) -> Any:
 
 
 def _atomic_write(path: Path, text: str) -> None:
-    """Write to a temporary file beside `path`, then rename: no half-written files."""
+    """Write to a temporary file beside `path`, then rename: no half-written files.
+    A ``.gz`` path is written gzip-compressed (deterministically: no timestamp)."""
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_text(text)
+    if path.suffix == ".gz":
+        tmp.write_bytes(gzip.compress(text.encode(), compresslevel=1, mtime=0))
+    else:
+        tmp.write_text(text)
     tmp.replace(path)

@@ -1,0 +1,283 @@
+"""Parameter sweeps: every run a pure (case, model, overrides) task, local or on Dask.
+
+A sweep is the cartesian product (or, with ``product=False``, the zip) of parameter
+values over a list of models.  Each task is a pure function of its inputs: the same
+task gives the same row wherever it runs, so a sweep on a `ProcessPoolExecutor` and
+on a Dask cluster (``Client.get_executor()``: any `concurrent.futures.Executor`, one code
+path) give identical tables.  Results go to ``DIR/tasks/<id>.json`` as they finish and a
+re-run skips finished tasks (resumable); a failed task is recorded with its error and
+does not stop the sweep.  ``DIR/sweep.csv`` gathers one row per task (wall times apart,
+in ``DIR/timings.csv``), trajectories are in ``DIR/trajectories/``, and one summary
+figure per swept parameter in ``DIR/figures/``.
+"""
+
+from __future__ import annotations
+
+import csv
+import hashlib
+import io
+import itertools
+import json
+import math
+import multiprocessing as mp
+import os
+import time
+from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any, Iterable, Mapping, Sequence
+
+import numpy as np
+
+from analytic.errors import BearingError, CaseError
+from analytic.trajectory import Trajectory, _atomic_write
+
+#: Columns of the sweep table, after the task's own (task id, model, parameters).
+METRIC_COLUMNS = (
+    "status", "error", "final_amplitude_deg", "mean_loss_per_half_swing_deg", "swing_ends",
+    "rolling_phases", "total_rolling_s", "mean_rolling_per_swing_end_ms", "q1_frequency_hz",
+)
+
+
+@dataclass(frozen=True)
+class SweepTask:
+    """One run of a sweep: a model on a case with overrides (values as given, with units)."""
+
+    model: str
+    overrides: tuple[tuple[str, str], ...]
+    case: str = "paper"
+    t_end: float = 15.0
+    timeout: float | None = 300.0
+    options: tuple[tuple[str, Any], ...] = field(default_factory=tuple)
+
+    @property
+    def task_id(self) -> str:
+        """Stable id from the task's content (not from where or when it runs)."""
+        blob = json.dumps([self.model, self.overrides, self.case, self.t_end, self.options], sort_keys=True)
+        return hashlib.sha256(blob.encode()).hexdigest()[:16]
+
+
+def parse_param(spec: str) -> tuple[str, list[str]]:
+    """``"bearing_radius=1.002 in,1.05 in"`` -> (``bearing_radius``, [``"1.002 in"``, ``"1.05 in"``])."""
+    name, sep, values = spec.partition("=")
+    items = [v.strip() for v in values.split(",") if v.strip()]
+    if not sep or not name.strip() or not items:
+        raise CaseError("--param", f"{spec!r}: expected NAME=V1,V2,... e.g. \"bearing_radius=1.002 in,1.05 in\"")
+    return name.strip(), items
+
+
+def design(models: Sequence[str], params: Mapping[str, Sequence[str]], *, product: bool = True, case: str = "paper",
+           t_end: float = 15.0, timeout: float | None = 300.0) -> list[SweepTask]:
+    """The tasks of a sweep: models x (product or zip of the parameter values)."""
+    names = list(params)
+    if product:
+        combos = list(itertools.product(*(params[n] for n in names)))
+    else:
+        lengths = {len(v) for v in params.values()}
+        if len(lengths) > 1:
+            raise CaseError("--param", f"a zipped design needs equally many values per parameter, got {sorted(lengths)}")
+        combos = list(zip(*(params[n] for n in names)))
+    return [SweepTask(m, tuple(zip(names, combo)), case, t_end, timeout) for m in models for combo in combos]
+
+
+def _check_inputs(tasks: Sequence[SweepTask]) -> None:
+    """Bad input fails before any run: unknown models, bad values (a one-line CaseError)."""
+    from . import registry
+    from .units import load_case
+
+    for task in tasks:
+        registry.kind(task.model)
+        load_case(task.case, **dict(task.overrides))
+
+
+def task_metrics(case, tr: Trajectory) -> dict[str, Any]:
+    """The sweep's summary of one trajectory (the paper's closing claim, and the decay)."""
+    from . import metrics
+
+    ends = metrics.swing_ends(tr.t, tr.q2, tr.q2dot, min_separation=0.25 * math.pi / metrics.pendulum_frequency(case))
+    amp = np.abs(ends.q2)
+    runs = metrics.phase_runs(tr.t, tr.phase, "rolling")
+    per_end = metrics.rolling_time_near(ends.t[1:], runs) if len(ends) > 1 else np.zeros(0)
+    freq = None
+    if np.all(np.isfinite(tr.q1)):
+        dt = metrics.sampling_step(tr)
+        f1 = metrics.contact_mode_frequency(case)
+        if f1 < 0.5 / dt:
+            grid = np.arange(int(tr.t[-1] / dt) + 1) * dt
+            even = tr.resample(grid)
+            freq = metrics.mean_frequency(metrics.fast_part(even.q1, dt, f1), dt, mask=even.phase == "sliding",
+                                          trim=int(2 / (f1 * dt)) + 1)
+    return {
+        "final_amplitude_deg": float(np.degrees(amp[-1])) if amp.size else None,
+        "mean_loss_per_half_swing_deg": float(np.degrees(np.mean(-np.diff(amp)))) if amp.size > 1 else None,
+        "swing_ends": int(len(ends)),
+        "rolling_phases": int(len(runs)),
+        "total_rolling_s": float(np.sum(runs[:, 1] - runs[:, 0])) if len(runs) else 0.0,
+        "mean_rolling_per_swing_end_ms": float(1e3 * np.mean(per_end)) if per_end.size else None,
+        "q1_frequency_hz": freq,
+    }
+
+
+def _round(value: Any) -> Any:
+    return float(f"{value:.12g}") if isinstance(value, float) else value
+
+
+def run_task(task: SweepTask, out_dir: str | None = None) -> dict[str, Any]:
+    """Run one task and return its row (never raises for a failed run: the row says why).
+
+    In a process that may have children, the run is isolated (`run_isolated`, with the
+    task's timeout); in a daemonic worker (Dask's) it runs in the worker itself.
+    """
+    from .isolation import RunFailure, run_isolated
+    from .units import load_case
+
+    wall0 = time.perf_counter()
+    row: dict[str, Any] = {"task_id": task.task_id, "model": task.model, **dict(task.overrides)}
+    try:
+        case = load_case(task.case, **dict(task.overrides))
+        options = dict(task.options)
+        if mp.current_process().daemon:
+            from . import registry
+
+            out = registry.get(task.model).simulate(case, t_end=task.t_end, **options)
+        else:
+            out = run_isolated(task.model, case, task.t_end, timeout=task.timeout, **options)
+    except (BearingError, ValueError, RuntimeError) as exc:
+        out = RunFailure(task.model, "exception", str(exc).splitlines()[0], time.perf_counter() - wall0)
+    if isinstance(out, RunFailure):
+        row.update({k: None for k in METRIC_COLUMNS}, status="failed", error=f"{out.kind}: {out.message}")
+    else:
+        row.update({"status": "ok" if out.meta.get("status", 0) == 0 else "stopped", "error": out.meta.get("message", "")},
+                   **{k: _round(v) for k, v in task_metrics(case, out).items()})
+        if out_dir is not None:
+            out.to_csv(Path(out_dir) / "trajectories" / f"{task.task_id}.csv.gz")
+    row["wall_time_s"] = time.perf_counter() - wall0
+    if out_dir is not None:
+        _atomic_write(Path(out_dir) / "tasks" / f"{task.task_id}.json", json.dumps(row, sort_keys=True))
+    return row
+
+
+def make_executor(kind: str = "local", scheduler: str | None = None, workers: int | None = None):
+    """(executor, closer): ``local`` is a process pool over all cores; ``dask`` a distributed
+    client on `scheduler` (``tcp://host:8786``) or on a new `LocalCluster`."""
+    if kind == "local":
+        # fork: the workers inherit the loaded kernels and need no __main__ guard in user scripts
+        pool = ProcessPoolExecutor(max_workers=workers or os.cpu_count(), mp_context=mp.get_context("fork"))
+        return pool, pool.shutdown
+    if kind == "dask":
+        try:
+            from distributed import Client, LocalCluster
+        except ImportError:
+            raise CaseError("--executor", "dask needs dask.distributed: pip install \"bearing-crosscheck[cluster]\"") from None
+        if scheduler:
+            try:
+                client = Client(scheduler, timeout="10s")
+            except OSError as exc:
+                raise CaseError("--scheduler", f"cannot reach {scheduler}: {exc}") from None
+            return client.get_executor(), client.close
+        cluster = LocalCluster(n_workers=workers or os.cpu_count(), threads_per_worker=1, processes=True,
+                               dashboard_address=None)
+        client = Client(cluster)
+
+        def close() -> None:
+            client.close()
+            cluster.close()
+
+        return client.get_executor(), close
+    raise CaseError("--executor", f"unknown executor {kind!r}; expected local or dask")
+
+
+def run_sweep(tasks: Sequence[SweepTask], out_dir: str | Path, executor: Executor | None = None,
+              progress: bool = True) -> list[dict[str, Any]]:
+    """Run the tasks not already finished in `out_dir`; return all rows in task order."""
+    _check_inputs(tasks)
+    out = Path(out_dir)
+    for sub in ("tasks", "trajectories", "figures"):
+        (out / sub).mkdir(parents=True, exist_ok=True)
+    rows: dict[str, dict[str, Any]] = {}
+    for task in tasks:
+        done = out / "tasks" / f"{task.task_id}.json"
+        if done.exists():
+            try:
+                rows[task.task_id] = json.loads(done.read_text())
+            except json.JSONDecodeError:
+                done.unlink()  # a damaged record is run again
+    todo = [t for t in tasks if t.task_id not in rows]
+    if todo:
+        own, close = (None, None) if executor is not None else make_executor()
+        ex = executor or own
+        from tqdm import tqdm
+
+        futures = {ex.submit(run_task, t, str(out)): t for t in todo}  # before the bar's thread starts
+        bar = tqdm(total=len(tasks), initial=len(tasks) - len(todo), desc="sweep", unit="task", disable=not progress or None)
+        failures = 0
+        try:
+            for fut in as_completed(futures):
+                task = futures[fut]
+                try:
+                    row = fut.result()
+                except Exception as exc:  # the worker itself died (e.g. a Dask KilledWorker)
+                    row = {"task_id": task.task_id, "model": task.model, **dict(task.overrides),
+                           **{k: None for k in METRIC_COLUMNS}, "status": "failed",
+                           "error": f"worker: {type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''}"}
+                    _atomic_write(out / "tasks" / f"{task.task_id}.json", json.dumps(row, sort_keys=True))
+                failures += row["status"] == "failed"
+                rows[task.task_id] = row
+                bar.update(1)
+                bar.set_postfix(failed=failures)
+        finally:
+            bar.close()
+            if close is not None:
+                close()
+    ordered = [rows[t.task_id] for t in tasks]
+    write_table(ordered, out)
+    for name in dict(tasks[0].overrides) if tasks else []:
+        summary_figure(ordered, name, out / "figures" / f"{name}.png")
+    return ordered
+
+
+def table_columns(rows: Iterable[Mapping[str, Any]]) -> list[str]:
+    params = sorted({k for r in rows for k in r} - set(METRIC_COLUMNS) - {"task_id", "model", "wall_time_s"})
+    return ["task_id", "model", *params, *METRIC_COLUMNS]
+
+
+def write_table(rows: Sequence[Mapping[str, Any]], out: Path) -> None:
+    """``sweep.csv`` (deterministic: no wall times) and ``timings.csv``."""
+    cols = table_columns(rows)
+    buf = io.StringIO()
+    writer = csv.DictWriter(buf, cols, extrasaction="ignore", lineterminator="\n")
+    writer.writeheader()
+    writer.writerows(rows)
+    _atomic_write(out / "sweep.csv", buf.getvalue())
+    timing = "task_id,model,wall_time_s\n" + "".join(f"{r['task_id']},{r['model']},{r.get('wall_time_s', '')}\n" for r in rows)
+    _atomic_write(out / "timings.csv", timing)
+
+
+def summary_figure(rows: Sequence[Mapping[str, Any]], param: str, path: Path) -> None:
+    """Each metric against one swept parameter, a line per model (other parameters: first value)."""
+    from . import plotting
+    from .units import to_si
+
+    metrics_shown = ("mean_rolling_per_swing_end_ms", "total_rolling_s", "q1_frequency_hz", "final_amplitude_deg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(len(metrics_shown), 1, figsize=(7, 2.2 * len(metrics_shown)), sharex=True)
+    for model in sorted({r["model"] for r in rows}):
+        pts = [r for r in rows if r["model"] == model and r["status"] != "failed"]
+        if not pts:
+            continue
+        xs = [to_si(param, r[param], None, None) if isinstance(r[param], str) else float(r[param]) for r in pts]
+        order = np.argsort(xs)
+        for ax, m in zip(axes, metrics_shown):
+            ys = [pts[i][m] for i in order]
+            if any(v is not None for v in ys):
+                ax.plot(np.asarray(xs)[order], [np.nan if v is None else v for v in ys], "o-", label=model)
+    for ax, m in zip(axes, metrics_shown):
+        ax.set_ylabel(m.replace("_", " "), fontsize=8)
+        ax.grid(alpha=0.3)
+    if axes[0].get_legend_handles_labels()[0]:
+        axes[0].legend(fontsize=8)
+    axes[-1].set_xlabel(f"{param} (SI)")
+    fig.suptitle(f"sweep over {param}")
+    fig.tight_layout()
+    plotting.save(fig, path)
