@@ -21,11 +21,13 @@ def _numba_cache_dir() -> str:
 
     numba invalidates a cached function only when its own file changes, not when a
     function it calls (in another module) does; keying the directory by the hash of
-    all sources here makes a stale kernel impossible.
+    every source here that holds compiled code makes a stale kernel impossible.
     """
     digest = hashlib.sha256()
     for path in sorted(Path(__file__).parent.glob("*.py")):
-        digest.update(path.read_bytes())
+        source = path.read_bytes()
+        if b"@njit" in source:
+            digest.update(path.name.encode() + source)
     root = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache"))
     return str(root / "bearing-crosscheck" / f"numba-{digest.hexdigest()[:16]}")
 
