@@ -1,0 +1,187 @@
+"""pymunk adapters (engines/pymunk_adapter.py) on the paper case against the Coulomb reference.
+
+Every tolerance comes from the study in tests/benchmarks/bench_pymunk.py (numbers in
+tests/benchmarks/README.md, section "pymunk"); the derivation is written next to it.
+The 10 s runs are made once per module: the ring at its defaults, the tangent engine at
+its defaults and with the static/kinetic switch.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+pytest.importorskip("pymunk")
+
+from analytic import coulomb  # noqa: E402
+from analytic.case import PAPER_SI, Case  # noqa: E402
+from analytic.errors import CaseError, SimulationError  # noqa: E402
+from engines import ENGINES  # noqa: E402
+from engines.pymunk_adapter import PymunkRing, PymunkTangent  # noqa: E402
+
+from tests.engines.swing_metrics import amplitude_errors, half_swings, slow_q1_error, sliding_q1_frequencies, sticking_at_swing_ends  # noqa: E402
+
+CASE = Case(**PAPER_SI, name="paper")
+T_END = 10.0
+RUNS = {
+    "ring": (PymunkRing, {}),
+    "tangent": (PymunkTangent, {}),
+    "tangent-switch": (PymunkTangent, {"static_kinetic_switch": True}),
+}
+
+
+@pytest.fixture(scope="module")
+def runs():
+    """(engine trajectory, reference on the engine's aligned case) per run, 10 s."""
+    refs: dict = {}
+    out = {}
+    for key, (cls, overrides) in RUNS.items():
+        engine = cls()
+        aligned = engine.aligned_case(CASE, **overrides)
+        if aligned.mu_static not in refs:  # the only value alignment changes
+            refs[aligned.mu_static] = coulomb.simulate(aligned, T_END)
+        out[key] = engine.simulate(CASE, T_END, **overrides), refs[aligned.mu_static]
+    return out
+
+
+@pytest.mark.parametrize("key", RUNS)
+def test_swing_end_amplitudes_match_the_reference(runs, key):
+    # 0.1 deg: the issue's requirement.  The study finds the error first order in dt and
+    # growing linearly in time; at the default dt = 1e-4 s it reaches 0.037 deg (tangent,
+    # with or without switch) and 0.052 deg (ring, the same for 64 <= N <= 1024) at the
+    # 12th swing end, 0.077 / 0.108 deg at dt = 2e-4 s.  So 0.1 deg holds at the default
+    # with a factor 2-2.7, and would not at twice the step for the ring.
+    tr, ref = runs[key]
+    err = amplitude_errors(tr, ref)
+    assert err.size >= 12  # 10 s = 12 full half swings of the 1.5 s pendulum
+    assert np.max(np.abs(err)) < 0.1, np.round(err, 4)
+
+
+@pytest.mark.parametrize("key", RUNS)
+def test_journal_stays_in_contact(runs, key):
+    # Depth |OO'| - (R - r): the slop (1e-3 of the clearance) plus the drift of a step,
+    # L w^2 dt^2 / 2 (O' moves on an arc about B* while the contact holds its velocity
+    # along the tangent), of which collision_bias removes 5 % per step: at most
+    # slop + L w_max^2 dt^2 / (2 * 0.05) = (0.001 + 0.011) clearance for w_max = 3.3 rad/s
+    # (measured 0.0129 tangent, 0.0120 ring).  Allowed: 2.5 % of the clearance.  The least
+    # depth is >= 0 while the journal touches the wall (a ring side's middle is at R - r).
+    tr, _ = runs[key]
+    contact = tr.meta["contact"]
+    assert 0 < contact["min_penetration"] and contact["max_penetration"] < 0.025 * CASE.clearance
+    assert contact["samples_without_contact"] == 0
+    assert np.all(tr.normal_force > 0)
+
+
+@pytest.mark.parametrize("key", RUNS)
+def test_sticks_at_every_swing_end(runs, key):
+    # The swing end (q2' = 0) lies inside the stick phase: the nearest rolling sample is at
+    # most 1.1 ms away in the reference and 0.7 ms in the engines, stick phases last 7-13
+    # ms; 5 ms is half the shortest stick phase.
+    tr, _ = runs[key]
+    sticking = sticking_at_swing_ends(tr, 0.005)
+    assert sticking.size == len(half_swings(tr)) and sticking.all()
+
+
+def test_tangent_q1_chatters_at_a_few_hundred_hz(runs):
+    # "A few hundred Hz": within a factor 2 of the small oscillation of q1 under the weight,
+    # f1 = sqrt(g (m L^2 + J) / ((R - r) J)) / 2 pi = 235 Hz (the reference: 242-244 Hz; the
+    # tangent engine 193-243 Hz at dt = 1e-4 s, 242-245 Hz at 5e-5 s).
+    f1 = math.sqrt(CASE.gravity * CASE.pivot_inertia / (CASE.clearance * CASE.centroidal_inertia)) / (2 * math.pi)
+    for key in ("tangent", "tangent-switch"):
+        freq = sliding_q1_frequencies(runs[key][0])
+        assert freq.size >= 12 and np.all((freq > f1 / 2) & (freq < 2 * f1)), (key, np.round(freq))
+
+
+@pytest.mark.xfail(strict=True, reason="the ring damps the q1 chatter: the journal overlaps every side within "
+                   "+-sqrt(2 depth / (R - r)) of the contact and the solver stops its motion into the sides ahead")
+def test_ring_q1_chatters_at_a_few_hundred_hz(runs):
+    f1 = math.sqrt(CASE.gravity * CASE.pivot_inertia / (CASE.clearance * CASE.centroidal_inertia)) / (2 * math.pi)
+    freq = sliding_q1_frequencies(runs["ring"][0])
+    assert np.all((freq > f1 / 2) & (freq < 2 * f1)), np.round(freq)
+
+
+@pytest.mark.parametrize("key, tol", [("tangent", 0.3), ("ring", 3.0)])
+def test_q1_follows_the_reference(runs, key, tol):
+    # q1 averaged over 20 ms (the chatter removed), RMS against the reference: 0.10 deg for
+    # the tangent engine, 1.5 deg for the ring (its sides drag the journal, see above);
+    # allowed 3x and 2x.  Also checks the sign convention of q1.
+    tr, ref = runs[key]
+    assert slow_q1_error(tr, ref) < tol
+
+
+def test_mirror_image():
+    # Mirroring x -> -x maps every floating-point operation of the tangent engine onto its
+    # mirror; measured |q + q_mirror| <= 5e-11 rad over 2 s.
+    engine = PymunkTangent()
+    a = engine.simulate(CASE, 2.0)
+    b = engine.simulate(CASE.with_values(q2_initial=-CASE.q2_initial), 2.0)
+    assert a.q2[0] > 0 and np.max(np.abs(a.q2 + b.q2)) < 1e-8 and np.max(np.abs(a.q1 + b.q1)) < 1e-8
+    assert np.allclose(a.normal_force, b.normal_force, rtol=1e-6)
+    assert np.array_equal(a.phase, b.phase)
+
+
+def test_initial_state_and_conventions():
+    tr = PymunkTangent().simulate(CASE, 0.05)
+    assert tr.q2[0] == pytest.approx(CASE.q2_initial) and abs(tr.q1[0]) < 1e-12
+    assert tr.q2[-1] < tr.q2[0]  # released at +45 deg, the pendulum swings back towards 0
+    # At rest the contact carries the pendulum: N(0) is the first step's (Eq. 4 gives 8.01 N).
+    assert tr.normal_force[0] == pytest.approx(8.0085, rel=1e-3)
+    # Initial rates, rolling (slip = 0): read back as given.
+    q2dot = 0.5
+    rolling = CASE.with_values(q2dot_initial=q2dot, q1dot_initial=-CASE.journal_radius * q2dot / CASE.clearance)
+    tr = PymunkTangent().simulate(rolling, 1e-4, sample_dt=1e-4)
+    assert tr.q2dot[0] == pytest.approx(q2dot) and tr.q1dot[0] == pytest.approx(rolling.q1dot_initial, rel=2e-3)
+    assert abs(tr.slip[0]) < 1e-9 and tr.phase[0] == "rolling"
+
+
+def test_alignment():
+    ring, tangent = PymunkRing(), PymunkTangent()
+    assert ring.aligned_case(CASE).mu_static == CASE.mu_kinetic
+    assert tangent.aligned_case(CASE).mu_static == CASE.mu_kinetic
+    assert tangent.aligned_case(CASE, static_kinetic_switch=True) is CASE
+    switched = CASE.with_values(engines={"pymunk-tangent": {"static_kinetic_switch": True}})
+    assert tangent.aligned_case(switched) is switched
+    assert any("mu_static" in note for note in ring.alignment_notes(CASE))
+    assert any("71 straight sides" in note for note in ring.alignment_notes(CASE))
+    assert any("switch" in note for note in tangent.alignment_notes(switched))
+    assert not tangent.capabilities.static_and_kinetic_friction and tangent.capabilities.exact_bore_geometry
+    assert not ring.capabilities.exact_bore_geometry
+
+
+def test_settings_and_meta():
+    for key, cls in (("pymunk-ring", PymunkRing), ("pymunk-tangent", PymunkTangent)):
+        assert ENGINES[key] == f"engines.pymunk_adapter:{cls.__name__}" and cls.name == key
+        defaults = cls().default_settings(CASE)
+        assert defaults["dt"] == pytest.approx(1e-4)
+    assert PymunkRing().default_settings(CASE)["segments"] == 71
+    tr = PymunkRing().simulate(CASE, 0.01, segments=32, iterations=5)
+    assert tr.meta["settings"]["segments"] == 32 and tr.meta["versions"].keys() == {"pymunk", "chipmunk"}
+    assert tr.meta["aligned_parameters"]["collision_slop"] == pytest.approx(1e-3 * CASE.clearance)
+
+
+@pytest.mark.parametrize(
+    "cls, overrides, field",
+    [
+        (PymunkTangent, {"collision_bias": 1.0}, "engines.pymunk-tangent.collision_bias"),
+        (PymunkTangent, {"collision_bias": 0.0}, "engines.pymunk-tangent.collision_bias"),
+        (PymunkTangent, {"collision_slop": 1e-5}, "engines.pymunk-tangent.collision_slop"),
+        (PymunkTangent, {"dt": "fast"}, "engines.pymunk-tangent.dt"),
+        (PymunkTangent, {"iterations": 0}, "engines.pymunk-tangent.iterations"),
+        (PymunkTangent, {"static_kinetic_switch": "maybe"}, "engines.pymunk-tangent.static_kinetic_switch"),
+        (PymunkRing, {"segments": 4}, "engines.pymunk-ring.segments"),
+        (PymunkRing, {"segment": 100}, "engines.pymunk-ring.segment"),
+    ],
+)
+def test_bad_settings_are_one_line_case_errors(cls, overrides, field):
+    with pytest.raises(CaseError) as info:
+        cls().simulate(CASE, 0.01, **overrides)
+    assert info.value.field == field and "\n" not in str(info.value)
+
+
+def test_blow_up_is_a_one_line_simulation_error():
+    # At 1e-3 s the arc drift L w^2 dt^2 / 2 outruns the correction: the journal goes through the bore.
+    with pytest.raises(SimulationError) as info:
+        PymunkTangent().simulate(CASE, 2.0, sample_dt=1e-3, dt=1e-3)
+    assert str(info.value).startswith("pymunk-tangent: ") and "\n" not in str(info.value)
