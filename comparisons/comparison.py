@@ -418,7 +418,11 @@ def run_comparison(comp: Comparison, jobs: int | None = None, timeout: float | N
         if reason:
             pairs.append(PairResult(name, kind, "unavailable", reason, requested=explicit))
             continue
-        sim = registry.get(name)
+        try:
+            sim = registry.get(name)
+        except EngineUnavailable as exc:  # the package is there but does not import
+            pairs.append(PairResult(name, kind, "unavailable", str(exc), requested=explicit))
+            continue
         try:
             aligned = sim.aligned_case(case)
             notes = list(sim.alignment_notes(case))
@@ -436,7 +440,12 @@ def run_comparison(comp: Comparison, jobs: int | None = None, timeout: float | N
         pair_keys[name] = add_reference(aligned, ref_label, comp.t_end)
         runs[name] = Run(name, name, aligned, comp.t_end, comp.sample_dt, {}, name, weight=10.0 if kind == "engine" else 0.5)
         if kind == "engine" and comp.work_precision is not None:
-            settings = _model_settings(name, aligned)
+            try:
+                settings = _model_settings(name, aligned)
+            except BearingError:
+                raise
+            except Exception:  # the main run reports what is wrong with this engine
+                settings = None
             if settings and "dt" in settings:
                 base = float(settings["dt"])
                 coarsest = max(comp.work_precision.factors)

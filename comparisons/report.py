@@ -672,6 +672,8 @@ def report_markdown(result: ComparisonResult, figures: Sequence[FigureInfo]) -> 
             "One row per metric (definitions and the derivation of each tolerance below), one column per model or "
             "engine: ✓ within tolerance, ✗ outside, no mark: informational (no tolerance; the paper's other friction "
             "laws are judged in *Claims*).", "", _md_table(h, rows), ""]
+    out += [f"* **{p.model}**: {p.status}: {p.message}" for p in result.pairs if p.status != "ok"]
+    out += [""] if any(p.status != "ok" for p in result.pairs) else []
     out += ["## Alignment", "", "What each pair's reference run changes in the case, and what the engine cannot represent.", "",
             _md_table(["model", "kind", "case values changed (case -> aligned)", "notes"], alignment_rows(result)), ""]
     out += ["## The paper's claims", "", _md_table(["claim", "paper", "criterion", "verdict", "numbers"], claim_rows(result)), ""]
@@ -762,6 +764,10 @@ def report_html(result: ComparisonResult, figures: Sequence[FigureInfo]) -> str:
               "<p>One row per metric, one column per model or engine: ✓ (green) within tolerance, ✗ (red) outside, "
               "no mark: informational.  Definitions and tolerance derivations are under <a href=\"#metrics\">Metrics</a>.</p>",
               _html_table(h, rows, ver)]
+    failed = [p for p in result.pairs if p.status != "ok"]
+    if failed:
+        parts.append("<ul>" + "".join(f"<li><b>{html.escape(p.model)}</b>: {html.escape(p.status)}: {html.escape(p.message)}</li>"
+                                      for p in failed) + "</ul>")
     parts += ['<h2 id="alignment">Alignment</h2>',
               _html_table(["model", "kind", "case values changed (case → aligned)", "notes"], alignment_rows(result))]
     parts += ['<h2 id="claims">The paper\'s claims</h2>',
