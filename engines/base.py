@@ -126,22 +126,22 @@ class StepEngine:
             raise CaseError(f"engines.{self.name}.dt", f"sample_dt {sample_dt:g} s must be a whole multiple of the step {dt:g} s")
         wall0 = time.perf_counter()
         self._build(case, settings)
-        rows = np.empty((grid.size, 6))
-        sticking = np.zeros(grid.size, dtype=bool)
+        samples: list[tuple] = []
         report_every = max(1, grid.size // 100)
+        step, read, finite = self._step, self._read, math.isfinite  # plain Python in the hot loop
         for i in range(grid.size):
             if i:
                 for _ in range(per_sample):
-                    self._step(dt)
-            *values, stick = self._read()
-            rows[i] = values
-            sticking[i] = stick
-            if not np.all(np.isfinite(rows[i])):
+                    step(dt)
+            sample = read()
+            if not all(map(finite, sample[:6])):
                 raise SimulationError(f"{self.name}: non-finite state at t = {grid[i]:.6g} s (step {dt:g} s too large?)")
+            samples.append(sample)
             if progress is not None and i % report_every == 0:
                 progress(float(grid[i]), float(t_end))
         wall = time.perf_counter() - wall0
-        phase = np.where(sticking, "rolling", "sliding")
+        rows = np.array([s_[:6] for s_ in samples], dtype=float)
+        phase = np.array(["sliding", "rolling"])[np.array([s_[6] for s_ in samples], dtype=np.intp)]
         return Trajectory(
             grid, *rows.T, phase,
             meta=engine_meta(self, case, settings, wall, t_end, sample_dt, phase, grid),
