@@ -86,14 +86,14 @@ def _plot_band(ax, t: np.ndarray, y: np.ndarray, n: int = 4000, **style) -> None
     if t.size <= 4 * n:
         ax.plot(t, y, **style)
         return
-    k = t.size // n
-    m = k * n
-    tb = t[:m].reshape(n, k).mean(axis=1)
-    yb = y[:m].reshape(n, k)
+    edges = np.linspace(0, t.size, n + 1).astype(int)
+    tb = 0.5 * (t[edges[:-1]] + t[edges[1:] - 1])
+    lo = np.minimum.reduceat(y, edges[:-1])
+    hi = np.maximum.reduceat(y, edges[:-1])
     label = style.pop("label", None)
     colour = style.pop("color", None)
     alpha = style.pop("alpha", 0.6)
-    ax.fill_between(tb, yb.min(axis=1), yb.max(axis=1), color=colour, alpha=alpha, lw=0, label=label)
+    ax.fill_between(tb, lo, hi, color=colour, alpha=alpha, lw=0, label=label)
 
 
 def _on_common(pair: PairResult) -> tuple[Trajectory, Trajectory]:
@@ -205,7 +205,7 @@ def figure_pair(pair: PairResult):
     axes[1].set_ylabel("q2 - q2_ref (deg)")
     if has_q1:
         _plot_band(axes[2], r.t, np.degrees(r.q1), color="k", alpha=0.45, lw=0.4, label=ref_label)
-        _plot_band(axes[2], x.t, np.degrees(x.q1), color="C1", alpha=0.55, lw=0.4, label=pair.model)
+        _plot_band(axes[2], x.t, np.degrees(x.q1), color="C1", alpha=0.8, lw=0.4, label=pair.model)
         axes[2].set_ylabel("q1 (deg)" + (", min/max band" if x.t.size > 16000 else ""))
         axes[2].legend(loc="upper right", fontsize=8)
     axes[-1].set_xlabel("t (s)")
@@ -502,7 +502,8 @@ def discrepancy_table(result: ComparisonResult) -> tuple[list[str], list[list[st
     verdicts.append([None, None, None] + [p.passed if p.passed is False or any(m.passed for m in p.metrics) else None
                                           for p in pairs])
     for name, spec in CATALOGUE.items():
-        tols = {fmt(p.metric(name).tolerance) for p in pairs if p.metric(name) is not None and p.kind == "engine"}
+        tols = {fmt(p.metric(name).tolerance) if p.metric(name).tolerance is not None else "none"
+                for p in pairs if p.metric(name) is not None and p.kind == "engine"}
         tol = tols.pop() if len(tols) == 1 else ("per pair" if tols else "none")
         row = [name, spec.unit, tol]
         ver: list[bool | None] = [None, None, None]
