@@ -720,7 +720,7 @@ body{font-family:system-ui,-apple-system,Segoe UI,Roboto,sans-serif;max-width:12
 h1{font-size:1.6em}h2{margin-top:1.8em;border-bottom:1px solid #ddd}
 table{border-collapse:collapse;font-size:0.85em;margin:0.6em 0}th,td{border:1px solid #ccc;padding:3px 6px;vertical-align:top}
 th{background:#f3f3f3;position:sticky;top:0}td.pass{background:#e6f4e6}td.fail{background:#fbe3e3;font-weight:600}
-td.num{text-align:right;white-space:nowrap}img{max-width:100%;border:1px solid #eee}figure{margin:1.2em 0}
+td.pass,td.fail{white-space:nowrap}img{max-width:100%;border:1px solid #eee}figure{margin:1.2em 0}
 figcaption{font-size:0.85em;color:#555}.scroll{overflow-x:auto}.verdict-holds{color:#176317;font-weight:600}
 .verdict-does-not-hold{color:#a01010;font-weight:600}code{background:#f6f6f6;padding:0 3px}
 """
@@ -752,7 +752,7 @@ def report_html(result: ComparisonResult, figures: Sequence[FigureInfo]) -> str:
              '<link rel="icon" href="data:,">',
              f"<title>bearing-crosscheck report: {html.escape(result.case.name)}</title>", f"<style>{_CSS}</style></head><body>",
              f"<h1>bearing-crosscheck report: case {html.escape(result.case.name)}</h1>"]
-    parts += [f"<p>{html.escape(p).replace('**', '')}</p>" for p in _intro(result)]
+    parts += [f"<p>{html.escape(p).replace('**', '').replace('*', '')}</p>" for p in _intro(result)]
 
     def figure(f: FigureInfo) -> str:
         return (f'<figure><img src="{html.escape(f.file)}" alt="{html.escape(f.title)}" loading="eager">'
