@@ -116,6 +116,28 @@ def cmd_report(args) -> int:
     return report.exit_code(result)
 
 
+def cmd_sweep(args) -> int:
+    """Run a parameter sweep; 0 every task ran, 1 some failed (recorded in the table), 2 bad input."""
+    from . import sweeps
+
+    models = [m.strip() for m in args.models.split(",") if m.strip()]
+    params = dict(sweeps.parse_param(p) for p in args.param)
+    if not models or not params:
+        raise BearingError("sweep: give --models LIST and at least one --param NAME=V1,V2,...")
+    tasks = sweeps.design(models, params, product=not args.zip, case=args.case, t_end=args.t_end, timeout=args.timeout)
+    out = Path(args.output) if args.output else Path("reports") / "sweeps" / "_".join(params)
+    executor, close = sweeps.make_executor(args.executor, args.scheduler, args.workers)
+    try:
+        rows = sweeps.run_sweep(tasks, out, executor=executor)
+    finally:
+        close()
+    failed = [r for r in rows if r["status"] == "failed"]
+    print(f"{len(rows)} tasks, {len(failed)} failed; table {out / 'sweep.csv'}, figures in {out / 'figures'}")
+    for r in failed:
+        print(f"  failed: {r['model']} {', '.join(f'{k}={r[k]}' for k in params)}: {r['error']}")
+    return 1 if failed else 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="bearing-crosscheck", description=__doc__.splitlines()[0].strip("`. "))
     sub = parser.add_subparsers(dest="command", required=True)
@@ -147,6 +169,23 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--readme-snippet", metavar="PATH",
                    help="also write the README snippet (headline figure, discrepancy table), links relative to the current directory")
     p.set_defaults(func=cmd_report)
+
+    p = sub.add_parser("sweep", help="run models over a grid of case values (local processes or Dask)",
+                       description="Every run is a (case, model, overrides) task; results in DIR/sweep.csv, trajectories "
+                                   "in DIR/trajectories/, a figure per parameter in DIR/figures/. Re-running skips "
+                                   "finished tasks.")
+    p.add_argument("--case", default="paper", help="built-in case name or path to a case .toml (default paper)")
+    p.add_argument("--models", required=True, help="comma-separated models and engines")
+    p.add_argument("--param", action="append", default=[], metavar="NAME=V1,V2,...",
+                   help="a swept case key with its values and units, e.g. \"bearing_radius=1.002 in,1.05 in\"")
+    p.add_argument("--zip", action="store_true", help="pair the values of the parameters in order instead of the product")
+    p.add_argument("--t-end", type=float, default=15.0, help="simulated time, s (default 15)")
+    p.add_argument("--executor", choices=("local", "dask"), default="local", help="local processes (default) or dask")
+    p.add_argument("--scheduler", metavar="ADDRESS", help="an existing Dask scheduler, e.g. tcp://host:8786")
+    p.add_argument("--workers", type=int, default=None, help="worker processes (default: all cores)")
+    p.add_argument("--timeout", type=float, default=300.0, help="per-task timeout, s (default 300)")
+    p.add_argument("-o", "--output", metavar="DIR", help="output directory (default reports/sweeps/<params>/)")
+    p.set_defaults(func=cmd_sweep)
     return parser
 
 
