@@ -44,9 +44,10 @@ def test_coulomb_is_finite_balanced_and_consistent(case):
         assert np.all(np.isfinite(getattr(tr, name))), name
     E = coulomb.mechanical_energy(case, tr.q1, tr.q2, tr.q1dot, tr.q2dot)
     removed = sum(e.get("energy_removed", 0.0) for e in tr.meta["events"])
-    # relative 1e-6 of the energy lost, plus the round-off floor of E itself (rtol 1e-10 on
-    # states of size |E|) for nearly frictionless cases
-    bound = 1e-6 * abs(E[0] - E[-1]) + 1e-9 * np.max(np.abs(E))
+    # relative 1e-6 of the energy lost, plus a floor for nearly frictionless cases: local
+    # errors of rtol = 1e-10 on states of size |E| accumulating over N ~ 1e4 steps as a
+    # random walk give ~ sqrt(N) rtol |E| = 1e-8 |E|
+    bound = 1e-6 * abs(E[0] - E[-1]) + 1e-8 * np.max(np.abs(E))
     assert abs((E[-1] - E[0]) - tr.friction_work[-1] + removed) < bound
     # rolling only where the slip speed is zero (within eps by construction, zero here)
     assert np.all(np.abs(tr.slip[tr.phase == "rolling"]) <= case.eps_roll)
@@ -65,5 +66,5 @@ def test_one_angle_models_are_finite_and_balanced(case, name):
     tr = run(case, t_end=1.0)
     assert np.all(np.isfinite(tr.q2)) and np.all(np.isfinite(tr.friction_work))
     E = 0.5 * case.pivot_inertia * tr.q2dot**2 - case.weight * case.arm_length * np.cos(tr.q2)
-    bound = 1e-6 * abs(E[0] - E[-1]) + 1e-9 * np.max(np.abs(E))
+    bound = 1e-6 * abs(E[0] - E[-1]) + 1e-8 * np.max(np.abs(E))  # as above
     assert np.max(np.abs((E - E[0]) - tr.friction_work)) < bound
