@@ -82,6 +82,18 @@ def merge_settings(name: str, defaults: Mapping[str, Any], case: Case, overrides
     return settings
 
 
+def prepare_run(engine: Any, case: Case, t_end: float, sample_dt: float,
+                overrides: Mapping[str, Any]) -> tuple[dict[str, Any], np.ndarray, float, int]:
+    """(settings, output grid, step dt, steps per sample), every input checked."""
+    settings = merge_settings(engine.name, engine.default_settings(case), case, overrides)
+    grid = sample_grid(t_end, sample_dt)
+    dt = float(settings["dt"])
+    per_sample = max(1, int(round(sample_dt / dt)))
+    if abs(per_sample * dt - sample_dt) > 1e-9 * sample_dt:
+        raise CaseError(f"engines.{engine.name}.dt", f"sample_dt {sample_dt:g} s must be a whole multiple of the step {dt:g} s")
+    return settings, grid, dt, per_sample
+
+
 class StepEngine:
     """Base for adapters that advance an engine one fixed step at a time (see module doc)."""
 
@@ -118,12 +130,7 @@ class StepEngine:
 
     def simulate(self, case: Case, t_end: float = 15.0, sample_dt: float = 1e-4, progress: Progress | None = None, **overrides: Any) -> Trajectory:
         """Run the engine from the case's initial state and sample every `sample_dt` seconds."""
-        settings = merge_settings(self.name, self.default_settings(case), case, overrides)
-        grid = sample_grid(t_end, sample_dt)
-        dt = float(settings["dt"])
-        per_sample = max(1, int(round(sample_dt / dt)))
-        if abs(per_sample * dt - sample_dt) > 1e-9 * sample_dt:
-            raise CaseError(f"engines.{self.name}.dt", f"sample_dt {sample_dt:g} s must be a whole multiple of the step {dt:g} s")
+        settings, grid, dt, per_sample = prepare_run(self, case, t_end, sample_dt, overrides)
         wall0 = time.perf_counter()
         self._build(case, settings)
         samples: list[tuple] = []

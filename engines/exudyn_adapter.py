@@ -52,7 +52,7 @@ from analytic.case import Case
 from analytic.errors import CaseError, SimulationError
 from analytic.trajectory import Trajectory
 
-from .base import Capabilities, Progress, engine_meta, merge_settings, sample_grid
+from .base import Capabilities, Progress, engine_meta, merge_settings, prepare_run
 
 _OV = exu.OutputVariableType
 _STEPS_PER_PERIOD = 40  # of the contact-angle oscillation (see default_settings)
@@ -182,12 +182,7 @@ class _ExudynEngine:
 
     def simulate(self, case: Case, t_end: float = 15.0, sample_dt: float = 1e-4, progress: Progress | None = None, **overrides: Any) -> Trajectory:
         """Run Exudyn from the case's initial state and sample every `sample_dt` (a whole multiple of dt)."""
-        settings = merge_settings(self.name, self.default_settings(case), case, overrides)
-        grid = sample_grid(t_end, sample_dt)
-        dt = float(settings["dt"])
-        per_sample = max(1, int(round(sample_dt / dt)))
-        if abs(per_sample * dt - sample_dt) > 1e-9 * sample_dt:
-            raise CaseError(f"engines.{self.name}.dt", f"sample_dt {sample_dt:g} s must be a whole multiple of the step {dt:g} s")
+        settings, grid, dt, per_sample = prepare_run(self, case, t_end, sample_dt, overrides)
         if not settings["spectral_radius"] <= 1.0:
             raise CaseError(f"engines.{self.name}.spectral_radius", f"must lie in (0, 1], got {settings['spectral_radius']!r}")
         p = self.aligned_parameters(case, settings)
