@@ -40,6 +40,9 @@ CHANNELS = ("q1", "q2", "q1dot", "q2dot", "normal_force", "slip", "friction_torq
 UNITS = {"t": "s", "q1": "rad", "q2": "rad", "q1dot": "rad/s", "q2dot": "rad/s", "normal_force": "N", "slip": "m/s",
          "friction_torque": "N*m", "friction_work": "J"}
 _OPTIONAL = ("friction_torque", "friction_work")
+#: meta entries that differ between identical runs (kept in memory, not written to files,
+#: so that the same run twice gives byte-identical files)
+VOLATILE_META = ("wall_time",)
 _HEADER = ",".join(("t", *CHANNELS, "phase"))
 _HERMITE = {"q1": "q1dot", "q2": "q2dot"}  # positions interpolated with their rates
 
@@ -167,15 +170,16 @@ class Trajectory:
     # Files -------------------------------------------------------------------------
     def to_csv(self, path: str | Path | None = None) -> str:
         """CSV with a ``# meta: {json}`` first line; returns the text, writes it if `path`
-        (gzip-compressed if the path ends in ``.gz``)."""
+        (gzip-compressed if the path ends in ``.gz``).  `VOLATILE_META` entries are left out."""
         buf = io.StringIO()
-        buf.write("# meta: " + json.dumps(_jsonable(self.meta), sort_keys=True) + "\n")
+        stable = {k: v for k, v in self.meta.items() if k not in VOLATILE_META}
+        buf.write("# meta: " + json.dumps(_jsonable(stable), sort_keys=True) + "\n")
         buf.write(_HEADER + "\n")
         cols = [list(map(repr, getattr(self, c).tolist())) for c in ("t", *CHANNELS)]
         buf.writelines(",".join(row) + "\n" for row in zip(*cols, self.phase.tolist()))
         text = buf.getvalue()
         if path is not None:
-            _atomic_write(Path(path), text)
+            atomic_write(Path(path), text)
         return text
 
 
@@ -235,9 +239,10 @@ def _jsonable(obj: Any) -> Any:
     return obj
 
 
-def _atomic_write(path: Path, text: str) -> None:
+def atomic_write(path: str | Path, text: str) -> None:
     """Write to a temporary file beside `path`, then rename: no half-written files.
     A ``.gz`` path is written gzip-compressed (deterministically: no timestamp)."""
+    path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.tmp")
     if path.suffix == ".gz":

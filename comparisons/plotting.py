@@ -86,6 +86,14 @@ def paper_figure_3(trajs: Sequence[Trajectory]) -> Figure:
 
 
 def save(fig: Figure, path) -> None:
-    """Write a PNG and close the figure."""
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    """Write a PNG (to a temporary file, then renamed: never half-written) and close the figure."""
+    from pathlib import Path
+
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.stem}.tmp{path.suffix}")
+    try:
+        fig.savefig(tmp, dpi=110)
+        tmp.replace(path)
+    finally:
+        plt.close(fig)

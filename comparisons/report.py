@@ -31,7 +31,7 @@ from typing import Any, Iterable, Sequence
 
 import numpy as np
 
-from analytic.trajectory import Trajectory
+from analytic.trajectory import Trajectory, atomic_write
 
 from . import metrics, plotting
 from .comparison import ComparisonResult, PairResult
@@ -400,10 +400,10 @@ class FigureInfo:
 
 
 def write_figures(result: ComparisonResult, figdir: Path, jobs: int = 2) -> list[FigureInfo]:
-    """Every figure as a PNG in `figdir` (old PNGs there removed first), drawn by `jobs` processes."""
+    """Every figure as a PNG in `figdir`, drawn by `jobs` processes; PNGs there that this report does
+    not draw are removed afterwards (each PNG is replaced atomically, so an interrupted run never
+    leaves a half-written or missing figure)."""
     figdir.mkdir(parents=True, exist_ok=True)
-    for old in figdir.glob("*.png"):
-        old.unlink()
     specs = [
         (HEADLINE, "Engines against the reference", figure_engines,
          "Top: pendulum angle q2 of every engine over the reference; bottom: each engine's q2 error against the "
@@ -438,6 +438,10 @@ def write_figures(result: ComparisonResult, figdir: Path, jobs: int = 2) -> list
         return ""
 
     status = _render_all(render, len(specs), jobs)
+    drawn = {name for (name, *_), st in zip(specs, status) if st == ""}
+    for stale in figdir.glob("*.png"):
+        if stale.name not in drawn:
+            stale.unlink()
     out = []
     for (name, title, _, caption), st in zip(specs, status):
         if st == "none":
@@ -874,13 +878,13 @@ def write_report(result: ComparisonResult, outdir: str | Path, snippet: str | Pa
     result.timing["figures_wall_time_s"] = time.perf_counter() - t0
     result.timing["total_wall_time_s"] = result.timing.get("comparison_wall_time_s", result.timing["total_wall_time_s"]) + result.timing["figures_wall_time_s"]
     doc = metrics_document(result, figures)
-    (outdir / "metrics.json").write_text(dumps(doc), encoding="utf-8")
-    (outdir / "report.md").write_text(report_markdown(result, figures), encoding="utf-8")
-    (outdir / "index.html").write_text(report_html(result, figures), encoding="utf-8")
+    atomic_write(outdir / "metrics.json", dumps(doc))
+    atomic_write(outdir / "report.md", report_markdown(result, figures))
+    atomic_write(outdir / "index.html", report_html(result, figures))
     if snippet is not None:
         snippet = Path(snippet)
         snippet.parent.mkdir(parents=True, exist_ok=True)
-        snippet.write_text(readme_snippet(result, outdir, Path(snippet_root) if snippet_root else Path.cwd()), encoding="utf-8")
+        atomic_write(snippet, readme_snippet(result, outdir, Path(snippet_root) if snippet_root else Path.cwd()))
     return ReportFiles(outdir, outdir / "index.html", outdir / "report.md", outdir / "metrics.json", figures)
 
 

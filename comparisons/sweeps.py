@@ -30,7 +30,7 @@ from typing import Any, Iterable, Mapping, Sequence
 import numpy as np
 
 from analytic.errors import BearingError, CaseError
-from analytic.trajectory import Trajectory, _atomic_write
+from analytic.trajectory import Trajectory, atomic_write
 
 #: Columns of the sweep table, after the task's own (task id, model, parameters).
 METRIC_COLUMNS = (
@@ -153,7 +153,7 @@ def run_task(task: SweepTask, out_dir: str | None = None) -> dict[str, Any]:
             out.to_csv(Path(out_dir) / "trajectories" / f"{task.task_id}.csv.gz")
     row["wall_time_s"] = time.perf_counter() - wall0
     if out_dir is not None:
-        _atomic_write(Path(out_dir) / "tasks" / f"{task.task_id}.json", json.dumps(row, sort_keys=True))
+        atomic_write(Path(out_dir) / "tasks" / f"{task.task_id}.json", json.dumps(row, sort_keys=True))
     return row
 
 
@@ -220,7 +220,7 @@ def run_sweep(tasks: Sequence[SweepTask], out_dir: str | Path, executor: Executo
                     row = {"task_id": task.task_id, "model": task.model, **dict(task.overrides),
                            **{k: None for k in METRIC_COLUMNS}, "status": "failed",
                            "error": f"worker: {type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''}"}
-                    _atomic_write(out / "tasks" / f"{task.task_id}.json", json.dumps(row, sort_keys=True))
+                    atomic_write(out / "tasks" / f"{task.task_id}.json", json.dumps(row, sort_keys=True))
                 failures += row["status"] == "failed"
                 rows[task.task_id] = row
                 bar.update(1)
@@ -248,9 +248,9 @@ def write_table(rows: Sequence[Mapping[str, Any]], out: Path) -> None:
     writer = csv.DictWriter(buf, cols, extrasaction="ignore", lineterminator="\n")
     writer.writeheader()
     writer.writerows(rows)
-    _atomic_write(out / "sweep.csv", buf.getvalue())
+    atomic_write(out / "sweep.csv", buf.getvalue())
     timing = "task_id,model,wall_time_s\n" + "".join(f"{r['task_id']},{r['model']},{r.get('wall_time_s', '')}\n" for r in rows)
-    _atomic_write(out / "timings.csv", timing)
+    atomic_write(out / "timings.csv", timing)
 
 
 def summary_figure(rows: Sequence[Mapping[str, Any]], param: str, path: Path) -> None:
