@@ -116,6 +116,32 @@ def cmd_report(args) -> int:
     return report.exit_code(result)
 
 
+def cmd_compare(args) -> int:
+    """Metrics of one trajectory file against another (e.g. a third engine's export); 0 all pass, 1 some fail."""
+    from analytic.case import Case
+    from analytic.trajectory import Trajectory
+
+    from . import metrics
+
+    ref, test = Trajectory.from_csv(args.reference), Trajectory.from_csv(args.test)
+    try:
+        case = Case.from_dict(ref.meta["case"])
+    except (KeyError, TypeError, BearingError) as exc:
+        raise BearingError(f"{args.reference}: its meta has no valid case ({exc}); write it with bearing-crosscheck simulate -o") from None
+    try:
+        result = metrics.compare_pair(case, ref, test, kind="engine")
+    except ValueError as exc:
+        raise BearingError(f"compare: {exc}") from None
+    width = max(len(m.name) for m in result.metrics)
+    print(f"{test.source} against {ref.source} on case {case.name!r}")
+    for m in result.metrics:
+        verdict = {True: "pass", False: "FAIL", None: ""}[m.passed]
+        value = "n/a" if m.value is None else f"{m.value:.4g}"
+        tol = "" if m.tolerance is None else f"(tol {m.tolerance:.3g})"
+        print(f"  {m.name:<{width}}  {value:>10} {m.unit:<5} {tol:<14} {verdict}")
+    return 1 if any(m.passed is False for m in result.metrics) else 0
+
+
 def cmd_sweep(args) -> int:
     """Run a parameter sweep; 0 every task ran, 1 some failed (recorded in the table), 2 bad input."""
     from . import sweeps
@@ -169,6 +195,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--readme-snippet", metavar="PATH",
                    help="also write the README snippet (headline figure, discrepancy table), links relative to the current directory")
     p.set_defaults(func=cmd_report)
+
+    p = sub.add_parser("compare", help="metrics of one trajectory CSV against a reference trajectory CSV")
+    p.add_argument("reference", help="reference trajectory CSV (written by simulate -o; its meta holds the case)")
+    p.add_argument("test", help="trajectory CSV to check (same columns; e.g. exported from another engine)")
+    p.set_defaults(func=cmd_compare)
 
     p = sub.add_parser("sweep", help="run models over a grid of case values (local processes or Dask)",
                        description="Every run is a (case, model, overrides) task; results in DIR/sweep.csv, trajectories "
