@@ -24,6 +24,7 @@ from analytic.case import Case
 from analytic.trajectory import Trajectory
 
 from . import metrics
+from .sweeps import task_metrics
 from .metrics import DEG
 
 VISIBLE_SHARE = 0.02  # of Fig. 3's vertical range
@@ -255,11 +256,12 @@ def check_claims(result: Any) -> list[Claim]:
             rows.append({"ratio": item["ratio"], "status": item["status"], "message": item["message"]})
             continue
         cc = case.with_values(bearing_radius=item["ratio"] * case.journal_radius)
-        s = _stats(cc, tr, _event_tol(cc))
-        per = metrics.rolling_time_near(s.sig.ends.t, s.sig.rolling)[1:]
-        rows.append({"ratio": item["ratio"], "status": "ok", "t_end": float(tr.t[-1]), "swing_ends": int(per.size),
-                     "mean_rolling_per_swing_end_ms": 1e3 * float(per.mean()) if per.size else 0.0,
-                     "rolling_share_of_run": float(np.sum(np.diff(s.sig.rolling, axis=1)) / tr.t[-1]) if len(s.sig.rolling) else 0.0})
+        # the same summary as `bearing-crosscheck sweep` (comparisons.sweeps.task_metrics)
+        m = task_metrics(cc, tr)
+        rows.append({"ratio": item["ratio"], "status": "ok", "t_end": float(tr.t[-1]), "swing_ends": m["swing_ends"],
+                     "mean_rolling_per_swing_end_ms": m["mean_rolling_per_swing_end_ms"] or 0.0,
+                     "total_rolling_s": m["total_rolling_s"], "q1_frequency_hz": m["q1_frequency_hz"],
+                     "rolling_share_of_run": m["total_rolling_s"] / float(tr.t[-1])})
     if rows:
         c.numbers = {"runs": rows}
         ok_rows = [r for r in rows if r["status"] == "ok"]

@@ -99,7 +99,7 @@ def cmd_report(args) -> int:
     comp = Comparison(
         case=args.case, models=models, reference=args.reference, t_end=args.t_end, overrides=_overrides(args.set),
         work_precision=None if args.no_work_precision else WorkPrecision(t_end=min(args.wp_t_end, args.t_end)),
-        clearance=None if args.no_clearance else ClearanceStudy(t_end=min(5.0, args.t_end)),
+        clearance=None if args.no_clearance else ClearanceStudy(t_end=args.t_end),
     )
     from .units import load_case
 

@@ -57,7 +57,7 @@ class ClearanceStudy:
     """The reference at these bearing radii (in units of the journal radius), `t_end` seconds each."""
 
     ratios: tuple[float, ...] = (1.002, 1.01, 1.05, 1.2)
-    t_end: float = 5.0
+    t_end: float = 15.0
 
 
 @dataclass(frozen=True)

@@ -374,20 +374,36 @@ def figure_work_precision(result: ComparisonResult):
     return fig
 
 
-def figure_clearance(result: ComparisonResult):
+def clearance_rows(result: ComparisonResult) -> list[dict[str, Any]]:
+    """The clearance sweep's rows (the rolling claim's numbers), successful runs only."""
     claim = next((c for c in result.claims if c.id == "rolling-grows-with-clearance"), None)
-    rows = [r for r in (claim.numbers.get("runs", []) if claim else []) if r.get("status") == "ok"]
+    return [r for r in (claim.numbers.get("runs", []) if claim else []) if r.get("status") == "ok"]
+
+
+def clearance_table(result: ComparisonResult) -> list[list[str]]:
+    return [[f"{r['ratio']:g}", f"{r['swing_ends']}", fmt(r["mean_rolling_per_swing_end_ms"]), fmt(r["total_rolling_s"]),
+             "n/a" if r["q1_frequency_hz"] is None else fmt(r["q1_frequency_hz"])] for r in clearance_rows(result)]
+
+
+CLEARANCE_HEADER = ["R/r", "swing ends", "mean rolling per swing end (ms)", "total rolling (s)", "q1 frequency while sliding (Hz)"]
+
+
+def figure_clearance(result: ComparisonResult):
+    rows = clearance_rows(result)
     if not rows:
         return None
-    fig, ax = plt.subplots(figsize=(7, 4))
-    ax.semilogx([r["ratio"] - 1 for r in rows], [r["mean_rolling_per_swing_end_ms"] for r in rows], "o-k")
+    x = [r["ratio"] - 1 for r in rows]
+    fig, axes = plt.subplots(3, 1, figsize=(7, 7), sharex=True)
+    for ax, key, label in zip(axes, ("mean_rolling_per_swing_end_ms", "total_rolling_s", "q1_frequency_hz"),
+                              ("mean rolling per\nswing end (ms)", "total rolling (s)", "q1 frequency (Hz)")):
+        ax.semilogx(x, [np.nan if r[key] is None else r[key] for r in rows], "o-k")
+        ax.set_ylabel(label)
+        ax.grid(alpha=0.3, which="both")
     for r in rows:
-        ax.annotate(f"R/r = {r['ratio']:g}", (r["ratio"] - 1, r["mean_rolling_per_swing_end_ms"]), fontsize=8,
-                    xytext=(4, -10), textcoords="offset points")
-    ax.set_xlabel("(R - r) / r")
-    ax.set_ylabel("mean rolling time per swing end (ms)")
-    ax.set_title(f"{result.comparison.reference}: rolling vs clearance (first {rows[0]['t_end']:g} s)")
-    ax.grid(alpha=0.3, which="both")
+        axes[0].annotate(f"R/r = {r['ratio']:g}", (r["ratio"] - 1, r["mean_rolling_per_swing_end_ms"]), fontsize=8,
+                         xytext=(4, -10), textcoords="offset points")
+    axes[-1].set_xlabel("(R - r) / r")
+    axes[0].set_title(f"{result.comparison.reference}: clearance sweep ({rows[0]['t_end']:g} s each)")
     fig.tight_layout()
     return fig
 
@@ -420,7 +436,8 @@ def write_figures(result: ComparisonResult, figdir: Path, jobs: int = 2) -> list
         ("work_precision.png", "Work-precision", figure_work_precision,
          "Worst swing-end amplitude error against wall time over a few step sizes (short run)."),
         ("rolling_vs_clearance.png", "Rolling vs clearance", figure_clearance,
-         "Mean rolling time per swing end of the reference at several R/r."),
+         "The clearance sweep: mean rolling time per swing end, total rolling time and q1's frequency of the "
+         "reference at several R/r."),
     ]
     for p in _ok_pairs(result):
         specs.append((f"pair_{_slug(p.model)}.png", f"{p.model} vs reference", lambda r, p=p: figure_pair(p),
@@ -683,6 +700,10 @@ def report_markdown(result: ComparisonResult, figures: Sequence[FigureInfo]) -> 
             _md_table(["model", "kind", "case values changed (case -> aligned)", "notes"], alignment_rows(result)), ""]
     out += ["## The paper's claims", "", _md_table(["claim", "paper", "criterion", "verdict", "numbers"], claim_rows(result)), ""]
     eq_rows, note = equation_corrections()
+    if clearance_rows(result):
+        out += ["## Clearance sweep", "", "The reference at R/r = 1.002 ... 1.2 (the paper's closing claim; the same "
+                "summary as `bearing-crosscheck sweep --models coulomb --param \"bearing_radius=1.002 in,1.01 in,1.05 in,1.2 in\"`).",
+                "", _md_table(CLEARANCE_HEADER, clearance_table(result)), ""]
     out += ["## Equation corrections", "", f"*{note}.*", ""]
     if eq_rows:
         out += [_md_table(["Eq.", "Paper prints", "Correct", "Effect"],
@@ -777,6 +798,10 @@ def report_html(result: ComparisonResult, figures: Sequence[FigureInfo]) -> str:
               _html_table(["model", "kind", "case values changed (case → aligned)", "notes"], alignment_rows(result))]
     parts += ['<h2 id="claims">The paper\'s claims</h2>',
               _html_table(["claim", "paper", "criterion", "verdict", "numbers"], claim_rows(result), cls=["", "", "", "verdict-{value}", ""])]
+    if clearance_rows(result):
+        parts += ['<h2 id="clearance">Clearance sweep</h2>', "<p>The reference at R/r = 1.002 ... 1.2 (the paper's "
+                  "closing claim; the same summary as <code>bearing-crosscheck sweep</code>).</p>",
+                  _html_table(CLEARANCE_HEADER, clearance_table(result))]
     eq_rows, note = equation_corrections()
     parts += ['<h2 id="equations">Equation corrections</h2>', f"<p><em>{html.escape(note)}.</em></p>"]
     if eq_rows:
