@@ -122,6 +122,23 @@ def _round(value: Any) -> Any:
     return float(f"{value:.12g}") if isinstance(value, float) else value
 
 
+_WARM: set[str] = set()
+
+
+def _warm_up(model: str, case) -> None:
+    """Load a model's compiled kernels (or its engine) once per worker process, so the forked
+    child of every task inherits them instead of loading them again (~0.5 s a task)."""
+    if model in _WARM:
+        return
+    from . import registry
+
+    try:
+        registry.get(model).simulate(case, t_end=1e-3, sample_dt=1e-4)
+    except Exception:  # the task itself will report what is wrong
+        pass
+    _WARM.add(model)
+
+
 def run_task(task: SweepTask, out_dir: str | None = None) -> dict[str, Any]:
     """Run one task and return its row (never raises for a failed run: the row says why).
 
@@ -141,6 +158,7 @@ def run_task(task: SweepTask, out_dir: str | None = None) -> dict[str, Any]:
 
             out = registry.get(task.model).simulate(case, t_end=task.t_end, **options)
         else:
+            _warm_up(task.model, case)
             out = run_isolated(task.model, case, task.t_end, timeout=task.timeout, **options)
     except (BearingError, ValueError, RuntimeError) as exc:
         out = RunFailure(task.model, "exception", str(exc).splitlines()[0], time.perf_counter() - wall0)
