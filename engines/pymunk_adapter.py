@@ -131,7 +131,12 @@ class _JournalInBore(StepEngine):
         """`StepEngine.simulate`, plus ``meta["contact"]``: the extremes of |OO'| - (R - r)
         over the samples (m) and the number of samples without contact."""
         self.settings(case, **overrides)  # one-line errors before anything is built
-        tr = super().simulate(case, t_end, sample_dt, progress, **overrides)
+        try:
+            tr = super().simulate(case, t_end, sample_dt, progress, **overrides)
+        finally:
+            # drop the world now: a Space left to the interpreter's exit is freed after pymunk's
+            # own module and prints "Exception ignored ... spacefree"
+            self._space = self._body = self._journal = self._bore = None
         contact = {
             "max_penetration": self._depth[1],
             "min_penetration": self._depth[0],
