@@ -4,7 +4,12 @@ import numpy as np
 import pytest
 
 from analytic import coulomb, friction_circle, viscous
-from swings import swing_end_amplitudes
+from comparisons.metrics import swing_ends
+
+
+def swing_end_amplitudes(tr):
+    """|q2| at the release and at each later reversal of q2' (chatter within 0.2 s merged), rad."""
+    return np.abs(swing_ends(tr.t, tr.q2, tr.q2dot, min_separation=0.2).q2)
 
 
 def test_linear_viscous_small_amplitude_is_the_damped_oscillator(paper):
