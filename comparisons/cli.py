@@ -164,6 +164,94 @@ def cmd_sweep(args) -> int:
     return 1 if failed else 0
 
 
+def _names(text: str | None) -> list[str] | None:
+    return None if text is None else [n.strip() for n in text.split(",") if n.strip()] or None
+
+
+def _positive(value: float, flag: str) -> float:
+    if not (value > 0 and value < float("inf")):
+        raise BearingError(f"{flag}: must be a positive number of seconds, got {value:g}")
+    return value
+
+
+def cmd_baseline(args) -> int:
+    """Record a regression baseline; 0 written, 1 a run failed (nothing written), 2 bad input."""
+    import shlex
+
+    from . import baselines
+    from .units import load_case
+
+    _positive(args.t_end, "--t-end")
+    _positive(args.timeout, "--timeout")
+    overrides = _overrides(args.set)
+    case = load_case(args.case, **overrides)
+    path = Path(args.output) if args.output else baselines.default_path(case.name)
+    if path.suffix != ".json":
+        raise BearingError(f"-o {str(path)!r}: a baseline is a .json file (its curves go to {baselines.curves_dir(path)}/)")
+    command = "bearing-crosscheck baseline " + " ".join(shlex.quote(a) for a in (
+        ["--case", str(args.case)] + [x for kv in args.set for x in ("--set", kv)]
+        + (["--engines", args.engines] if args.engines else []) + ["--t-end", f"{args.t_end:g}"]
+        + (["-o", str(args.output)] if args.output else [])))
+    if args.engines:
+        baselines.check_mergeable(path, case.name, args.t_end)  # before anything runs
+    doc, curves = baselines.record_baseline(args.case, _names(args.engines), t_end=args.t_end, timeout=args.timeout,
+                                            overrides=overrides, command=command)
+    if args.engines:
+        doc, curves = baselines.merge_into(path, doc, curves)
+    baselines.write_baseline(doc, curves, path)
+    folder = baselines.curves_dir(path)
+    sizes = ", ".join(f"{e} {(folder / doc['engines'][e]['curves']['file']).stat().st_size / 1024:.0f} KiB" for e in curves)
+    print(f"baseline for case {case.name!r} ({', '.join(doc['engines'])}) written to {path} ({path.stat().st_size / 1024:.0f} KiB); "
+          f"curves in {folder}/: {sizes}")
+    return 0
+
+
+def cmd_check(args) -> int:
+    """Re-run and compare with a baseline; 0 no drift, 1 drift or a failed run, 2 bad input or a broken baseline."""
+    from . import baselines
+
+    _positive(args.timeout, "--timeout")
+    result = baselines.run_check(args.baseline, args.case, _names(args.engines), _overrides(args.set), timeout=args.timeout,
+                                 write_obtained=not args.no_obtained)
+    print(baselines.drift_table(result, all_rows=args.all))
+    if args.report:
+        files = baselines.write_check_report(result, args.report)
+        print(f"report: {', '.join(str(f) for f in files)}")
+    for e in result.engines:
+        if e.obtained:
+            print(f"obtained ({e.engine}): {', '.join(e.obtained)}")
+    return result.exit_code
+
+
+def cmd_engine_matrix(args) -> int:
+    """Run the adapters under several real versions of an engine package; 0 no drift, 1 drift or a version
+    that does not install or run, 2 bad input or broken isolation."""
+    import shlex
+
+    from . import engine_matrix
+
+    versions = engine_matrix.parse_versions(args.versions)
+    _positive(args.t_end, "--t-end")
+    _positive(args.timeout, "--timeout")
+    out = Path(args.output) if args.output else Path("reports") / f"engine-matrix-{args.engine}.md"
+    command = "bearing-crosscheck engine-matrix " + " ".join(shlex.quote(a) for a in (
+        ["--engine", args.engine, "--versions", ",".join(versions)] + (["--engines", args.engines] if args.engines else [])
+        + (["--case", str(args.case)] if args.case != "paper" else []) + ["--t-end", f"{args.t_end:g}"]
+        + (["-o", str(args.output)] if args.output else [])))
+    result = engine_matrix.run_matrix(args.engine, versions, _names(args.engines), case=args.case, t_end=args.t_end,
+                                      timeout=args.timeout, root=Path(args.cache) if args.cache else None, command=command)
+    engine_matrix.write_matrix(result, out)
+    for r in result.runs:
+        print(f"{args.engine} {r.version}: layer {r.layer.status}, run {r.status}" + (f": {r.message}" if r.message else ""))
+    for v1, v2, per in result.pairs:
+        for e, rows in per.items():
+            drifted = [r for r in rows if r.drifted]
+            print(f"{args.engine} {v1} -> {v2}, {e}: " + (f"DRIFT in {', '.join(r.quantity for r in drifted)}" if drifted
+                                                         else f"no drift ({sum(r.drifted is False for r in rows)} quantities)"))
+    print(f"table written to {out}")
+    return result.exit_code
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="bearing-crosscheck", description=__doc__.splitlines()[0].strip("`. "))
     sub = parser.add_subparsers(dest="command", required=True)
@@ -217,6 +305,49 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--timeout", type=float, default=300.0, help="per-task timeout, s (default 300)")
     p.add_argument("-o", "--output", metavar="DIR", help="output directory (default reports/sweeps/<params>/)")
     p.set_defaults(func=cmd_sweep)
+
+    p = sub.add_parser("baseline", help="record a regression baseline of the engines on a case",
+                       description="Runs every engine at its step and at half of it (the drift tolerances), and the "
+                                   "reference; writes FILE (default comparisons/baselines/<case>.json) and the curves "
+                                   "beside it in FILE-without-.json/<engine>.csv.gz.  With --engines, the other engines "
+                                   "of an existing FILE are kept.  Exit 0 written, 1 a run failed, 2 bad input.")
+    _case_args(p)
+    p.add_argument("--engines", help="comma-separated engines (default: every registered engine)")
+    p.add_argument("--t-end", type=float, default=15.0, help="simulated time, s (default 15)")
+    p.add_argument("--timeout", type=float, default=600.0, help="per-run timeout, s (default 600)")
+    p.add_argument("-o", "--output", metavar="FILE", help="baseline file (default comparisons/baselines/<case>.json)")
+    p.set_defaults(func=cmd_baseline)
+
+    p = sub.add_parser("check", help="re-run the engines and compare with their baseline (drift table, exit 0/1/2)",
+                       description="Each engine re-run in a child process with a timeout and compared with the baseline: "
+                                   "tolerance tubes on q2 and N, swing ends, contact event times, every metric.  Exit 0: no "
+                                   "drift; 1: drift beyond tolerance or a run failed (obtained files and an overlay PNG are "
+                                   "left beside the baseline); 2: bad input or a missing, damaged or mismatched baseline.")
+    _case_args(p)
+    p.add_argument("--baseline", metavar="FILE", help="baseline file (default comparisons/baselines/<case>.json)")
+    p.add_argument("--engines", help="comma-separated engines (default: every engine in the baseline)")
+    p.add_argument("--report", metavar="DIR", default=str(Path("reports") / "check"),
+                   help="write check-<case>.md and check-<case>.json there (default reports/check; '' for none)")
+    p.add_argument("--all", action="store_true", help="print every compared quantity, not only the drifted ones")
+    p.add_argument("--no-obtained", action="store_true", help="do not leave *.obtained.* files beside the baseline")
+    p.add_argument("--timeout", type=float, default=600.0, help="per-run timeout, s (default 600)")
+    p.set_defaults(func=cmd_check)
+
+    p = sub.add_parser("engine-matrix", help="run the adapters under several real versions of an engine package",
+                       description="Builds (or reuses) an isolated layer per version in ~/.cache/bearing-crosscheck/layers/ "
+                                   "(pip install --target, $BEARING_CROSSCHECK_CACHE moves it), records a baseline in a "
+                                   "child process that imports the layer's package, and tabulates the drift between "
+                                   "consecutive versions (Markdown).  Exit 0: no drift; 1: drift or a version that does not "
+                                   "install or run (in the table); 2: bad input or a child that imported the wrong version.")
+    p.add_argument("--engine", required=True, metavar="PACKAGE", help="the engine package: pymunk or exudyn")
+    p.add_argument("--versions", required=True, metavar="V1,V2,...", help="versions to compare, in order")
+    p.add_argument("--engines", help="comma-separated adapters (default: every adapter of the package)")
+    p.add_argument("--case", default="paper", help="built-in case name or path to a case .toml (default paper)")
+    p.add_argument("--t-end", type=float, default=15.0, help="simulated time, s (default 15)")
+    p.add_argument("--timeout", type=float, default=600.0, help="per-run timeout, s (default 600)")
+    p.add_argument("--cache", metavar="DIR", help="cache directory (default ~/.cache/bearing-crosscheck)")
+    p.add_argument("-o", "--output", metavar="FILE", help="table (default reports/engine-matrix-<package>.md)")
+    p.set_defaults(func=cmd_engine_matrix)
     return parser
 
 

@@ -1,7 +1,8 @@
 """Exudyn adapters: the pendulum as one planar rigid body on Exudyn's native sphere-in-hollow-sphere contact.
 
 Model (written against Exudyn 1.13.6; names changed in 1.12: ``mass``/``inertia`` replace
-``physicsMass``/``physicsInertia``, ``simulationSettings.solution`` replaces ``solutionSettings``):
+``physicsMass``/``physicsInertia``, ``simulationSettings.solution`` replaces ``solutionSettings``;
+`_LEGACY_NAMES` maps them back for older versions, e.g. 1.11.0 in ``bearing-crosscheck engine-matrix``):
 
 * ``NodeRigidBody2D`` at the mass centre B*, coordinates (x, y, theta) in the bearing frame
   (origin O, y up) with zero reference coordinates, so the coordinates are the positions;
@@ -57,6 +58,11 @@ from .base import Capabilities, Progress, engine_meta, merge_settings, prepare_r
 _OV = exu.OutputVariableType
 _STEPS_PER_PERIOD = 40  # of the contact-angle oscillation (see default_settings)
 _DT_UNIT = 1e-4  # the default dt divides the default sampling step, 1e-4 s
+#: Exudyn before 1.12 (e.g. 1.11.0) has the older names: ``physicsMass``/``physicsInertia`` on
+#: ObjectRigidBody2D, ``SimulationSettings.solutionSettings`` with ``writeSolutionToFile`` and
+#: ``sensorsWritePeriod``, ``displayGlobalTimers`` for ``show.globalTimers`` (found by feature, not by
+#: version string).
+_LEGACY_NAMES = "mass" not in vars(ei.ObjectRigidBody2D())
 AfterStep = Callable[[Any], None]
 Record = dict[str, list]  # per step, from a Python friction law: "stick" flags, "friction" force (N)
 
@@ -236,9 +242,14 @@ def _solve(name: str, mbs: Any, settings: Mapping[str, Any], t_end: float, steps
     ti.newton.useModifiedNewton = True
     ti.minimumStepSize = 1e-3 * settings["dt"]  # give up instead of creeping on where Newton cannot converge
     ti.generalizedAlpha.spectralRadius = float(settings["spectral_radius"])
-    sim.solution.file.write = False
-    sim.solution.sensors.writePeriod = 0.0  # every step
-    sim.show.globalTimers = False
+    if _LEGACY_NAMES:
+        sim.solutionSettings.writeSolutionToFile = False
+        sim.solutionSettings.sensorsWritePeriod = 0.0
+        sim.displayGlobalTimers = False
+    else:
+        sim.solution.file.write = False
+        sim.solution.sensors.writePeriod = 0.0  # every step
+        sim.show.globalTimers = False
     console, exu.config.printToConsole = exu.config.printToConsole, False
     try:
         exu.SolveDynamic(mbs, sim)  # returns True or raises (exudyn.SolverError when Newton fails)
@@ -267,7 +278,8 @@ def _build(case: Case, p: Mapping[str, float]) -> tuple[Any, dict[str, Any]]:
         initialCoordinates=[centre[0], centre[1], q2],
         initialVelocities=[v_centre[0], v_centre[1], q2d],
     ))
-    body = mbs.AddObject(ei.ObjectRigidBody2D(nodeNumber=node, mass=p["mass"], inertia=p["inertia"]))
+    inertia = {"physicsMass": p["mass"], "physicsInertia": p["inertia"]} if _LEGACY_NAMES else {"mass": p["mass"], "inertia": p["inertia"]}
+    body = mbs.AddObject(ei.ObjectRigidBody2D(nodeNumber=node, **inertia))
     ids["m_journal"] = mbs.AddMarker(ei.MarkerBodyRigid(bodyNumber=body, localPosition=[0.0, p["journal_local_y"], 0.0]))
     ids["m_bearing"] = mbs.AddMarker(ei.MarkerBodyRigid(bodyNumber=ground, localPosition=[0.0, 0.0, 0.0]))
     mass_marker = mbs.AddMarker(ei.MarkerBodyMass(bodyNumber=body))

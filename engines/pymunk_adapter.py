@@ -44,6 +44,10 @@ from .base import Capabilities, Progress, StepEngine, merge_settings
 
 #: The harness's default sampling step (s); default steps divide it.
 _SAMPLE_DT = 1e-4
+#: Version switch (found with ``bearing-crosscheck engine-matrix``): from pymunk 7 a ``Space.copy()``
+#: steps like the original; pymunk 6's finds no contact in its first step, so N(0) is taken from a
+#: second build there (`_JournalInBore._probe_first_step`).  Nothing else in this adapter differs.
+_SPACE_COPY_KEEPS_CONTACTS = int(pymunk.version.split(".")[0]) >= 7
 
 
 class _JournalInBore(StepEngine):
@@ -147,6 +151,28 @@ class _JournalInBore(StepEngine):
 
     # Stepping --------------------------------------------------------------------------
     def _build(self, case: Case, settings: Mapping[str, Any]) -> None:
+        self._build_world(case, settings)
+        # N(0): no step has been solved yet, so the first step is taken on a copy of the world.
+        self._last_step = (self._state, self._probe_first_step(case, settings))
+
+    def _probe_first_step(self, case: Case, settings: Mapping[str, Any]) -> tuple[float, ...]:
+        """The body values after one step of a copy of the world (the world itself stays at t = 0)."""
+        if _SPACE_COPY_KEEPS_CONTACTS:
+            probe = self._space.copy()
+            probe.step(self._dt)
+            return self._body_values(next(b for b in probe.bodies if b.body_type == pymunk.Body.DYNAMIC))
+        # pymunk 6 (Chipmunk 7.0.3): a copied space finds no contact in its first step (free fall,
+        # N(0) = 0); step a second, identical build instead, then restore this one.
+        saved = dict(vars(self))
+        try:
+            self._build_world(case, settings)
+            self._space.step(self._dt)
+            return self._body_values(self._body)
+        finally:
+            vars(self).clear()
+            vars(self).update(saved)
+
+    def _build_world(self, case: Case, settings: Mapping[str, Any]) -> None:
         self._case, self._dt, self._stick_speed = case, settings["dt"], settings["stick_speed"]
         space = self._space = pymunk.Space()
         space.gravity = (0.0, -case.gravity)
@@ -168,10 +194,6 @@ class _JournalInBore(StepEngine):
         self._state = self._body_values(body)
         space.add(body, self._journal, *self._add_bore(case, settings))
         self._depth, self._no_contact, self._steps = [math.inf, -math.inf], 0, 0
-        # N(0): no step has been solved yet, so the first step is taken on a copy of the space.
-        probe = space.copy()
-        probe.step(self._dt)
-        self._last_step = (self._state, self._body_values(next(b for b in probe.bodies if b.body_type == pymunk.Body.DYNAMIC)))
 
     def _add_bore(self, case: Case, settings: Mapping[str, Any]) -> list:  # pragma: no cover - abstract
         raise NotImplementedError
