@@ -36,9 +36,15 @@ engine is allowed in total is never numerics.  The **floor** is 1 % of that acce
 tolerance (and at least the sampling step for times): a change below it is invisible in any
 verdict, and a step study that happens to change a quantity by nothing must not make the
 tolerance zero.  Counts (swing ends, unmatched events) have floor 0: a lost swing end is
-drift unless halving the step loses one too.  Consequences: doubling the step changes a
-first-order engine's results by about 2x |q(dt/2) - q(dt)|, within the tolerance; four times
-the step is detected.
+drift unless halving the step loses one too.  Consequences for the smooth quantities of a
+first-order engine (swing-end amplitudes and times, the q2 curve): doubling the step moves them
+by about 2 |q(dt/2) - q(dt)|, within the tolerance, four times the step by about 6x, beyond it.
+Quantities of the fast contact mode (q1's chatter frequency and RMS, N) converge irregularly
+and may flag a doubled step as well (pymunk-tangent and exudyn over 2 s do).
+
+Measured on the paper case (comparisons/baselines/paper.json): the swing-end amplitude tolerance
+is 0.001 deg for both Exudyn engines (the floor: halving the step changes them by 1e-4 deg),
+0.072 deg for pymunk-tangent and 0.096 deg for pymunk-ring (3 x 0.024 and 0.032 deg).
 """
 
 from __future__ import annotations
@@ -865,9 +871,14 @@ def record_baseline(case_arg: str | Path = "paper", engines: Sequence[str] | Non
         if isinstance(ref, str):
             raise SimulationError(ref)
         wall0 = time.perf_counter()
-        sec, cur = engine_record(p.name, case, p.aligned, runs["dt"], ref)
-        half, half_cur = engine_record(p.name, case, p.aligned, runs["dt/2"], ref)
-        sec["drift_tolerances"] = derive_drift_tolerances(sec, cur, half, half_cur)
+        try:
+            sec, cur = engine_record(p.name, case, p.aligned, runs["dt"], ref)
+            half, half_cur = engine_record(p.name, case, p.aligned, runs["dt/2"], ref)
+            sec["drift_tolerances"] = derive_drift_tolerances(sec, cur, half, half_cur)
+        except BearingError:
+            raise
+        except Exception as exc:
+            raise SimulationError(f"{p.name}: metrics: {type(exc).__name__}: {exc}".splitlines()[0]) from None
         sec["step_study"] = {"dt": dt, "dt_half": dt / 2, "factor": DRIFT_FACTOR, "floor_share": FLOOR_SHARE}
         sections[p.name], curves[p.name] = sec, cur
         progress.line(f"[{i}/{len(plans)}] {p.name}: recorded (metrics and tolerances in {time.perf_counter() - wall0:.1f} s)")
@@ -987,8 +998,15 @@ def run_check(baseline_path: str | Path | None = None, case_arg: str | Path = "p
                 DriftRow(p.name, "run", "", "completed", "failed", None, None, True, why)], notes, time.perf_counter() - t0))
             progress.line(f"[{i}/{len(plans)}] {p.name}: FAILED: {why}")
             continue
-        new, new_curves = engine_record(p.name, case, p.aligned, out, ref)
-        rows = compare_records(sec, base.curves(p.name), new, new_curves)
+        try:
+            new, new_curves = engine_record(p.name, case, p.aligned, out, ref)
+            rows = compare_records(sec, base.curves(p.name), new, new_curves)
+        except Exception as exc:  # a trajectory the metrics cannot digest is that engine's row
+            why = f"metrics: {type(exc).__name__}: {exc}".splitlines()[0]
+            results.append(EngineCheck(p.name, "failed", why, versions_text(sec, None), [
+                DriftRow(p.name, "run", "", "completed", "failed", None, None, True, why)], notes, time.perf_counter() - t0))
+            progress.line(f"[{i}/{len(plans)}] {p.name}: FAILED: {why}")
+            continue
         ec = EngineCheck(p.name, "drift" if any(r.drifted for r in rows) else "ok", "", versions_text(sec, new), rows, notes,
                          time.perf_counter() - t0)
         ec.message = (f"{len(ec.drifted)} of {len(rows)} quantities beyond tolerance" if ec.drifted

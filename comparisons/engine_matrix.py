@@ -312,7 +312,10 @@ def run_matrix(package: str, versions: Sequence[str], engines: Sequence[str] | N
             sa, sb = a.baseline.section(e), b.baseline.section(e)
             per[e] = baselines.compare_records(sa, a.baseline.curves(e), sb, b.baseline.curves(e))
         pairs.append((a.version, b.version, per))
-    isolation = (f"one layer per version in {layer_dir(package, '<version>', root)} (`pip install --target <layer> --no-deps "
+    where = str(layer_dir(package, "<version>", root))
+    home = str(Path.home())
+    where = "~" + where[len(home):] if where.startswith(home + os.sep) else where
+    isolation = (f"one layer per version in {where} (`pip install --target <layer> --no-deps "
                  f"{package}==<version>` plus the package's requirements the environment lacks); each run in a child "
                  f"`{Path(sys.executable).name} -m comparisons.cli baseline` with PYTHONPATH=<layer>:<repo>, so only {package} "
                  "differs between the rows; the version each child imported is asserted from its adapter's versions() "
@@ -371,9 +374,11 @@ def matrix_markdown(result: MatrixResult) -> str:
         for e, rows_ in per.items():
             drifted = [r for r in rows_ if r.drifted]
             within = sum(r.drifted is False for r in rows_)
+            identical = all(r.change == 0 for r in rows_ if r.change is not None)
             summary.append([f"{pkg} {v1} -> {v2}", e, "DRIFT" if drifted else "no drift",
                             (", ".join(f"{r.quantity} ({num(r.change, 3)} {r.unit}, tol {num(r.tolerance, 3)})" for r in drifted)
-                             if drifted else f"{within} quantities within tolerance")])
+                             if drifted else f"{within} quantities within tolerance"
+                             + (": every change exactly 0 (the same results to the last bit)" if identical else ""))])
     if summary:
         lines += [md(["versions", "engine", "verdict", "beyond tolerance"], summary), ""]
     for v1, v2, per in result.pairs:
@@ -381,9 +386,9 @@ def matrix_markdown(result: MatrixResult) -> str:
         drows = []
         for e, rows_ in per.items():
             for r in rows_:
-                drows.append([e, r.quantity, num(r.baseline, 6), num(r.new, 6), num(r.change),
+                drows.append([e, r.quantity, r.unit, num(r.baseline, 6), num(r.new, 6), num(r.change),
                               num(r.tolerance), {True: "DRIFT", False: "ok", None: "-"}[r.drifted]])
-        lines += [md(["engine", "quantity", v1, v2, "change", "tolerance", "verdict"], drows), ""]
+        lines += [md(["engine", "quantity", "unit", v1, v2, "change", "tolerance", "verdict"], drows), ""]
     return "\n".join(lines)
 
 
