@@ -252,9 +252,16 @@ def cmd_engine_matrix(args) -> int:
     return result.exit_code
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse with one-line errors (exit code 2), like every other bad input here."""
+
+    def error(self, message: str):
+        self.exit(2, f"error: {self.prog}: {message} (see {self.prog} --help)\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="bearing-crosscheck", description=__doc__.splitlines()[0].strip("`. "))
-    sub = parser.add_subparsers(dest="command", required=True)
+    parser = _Parser(prog="bearing-crosscheck", description=__doc__.splitlines()[0].strip("`. "))
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     sub.add_parser("models", help="list every model and engine, and whether it is available").set_defaults(func=cmd_models)
 
     p = sub.add_parser("simulate", help="run one model or engine and write its trajectory")

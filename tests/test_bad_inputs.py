@@ -104,6 +104,15 @@ def test_bad_cli_options(files, capsys, argv, text):
     assert text in err and len(err.splitlines()) == 1 and "Traceback" not in err
 
 
+@pytest.mark.parametrize("argv", [["simulate"], ["simulate", "coulomb", "--t-end", "abc"], ["nosuchcommand"],
+                                  ["sweep", "--param", "mu_kinetic=0.1"], ["check", "--engines"]])
+def test_usage_errors_are_one_line_too(argv, capsys):
+    with pytest.raises(SystemExit) as info:
+        main(argv)
+    err = capsys.readouterr().err.strip()
+    assert info.value.code == 2 and len(err.splitlines()) == 1 and err.startswith("error: ")
+
+
 def test_at_least_30_bad_inputs():
     assert len(CASE_FILE_EDITS) + len(CLI) >= 30
 
