@@ -173,7 +173,7 @@ class Trajectory:
         (gzip-compressed if the path ends in ``.gz``).  `VOLATILE_META` entries are left out."""
         buf = io.StringIO()
         stable = {k: v for k, v in self.meta.items() if k not in VOLATILE_META}
-        buf.write("# meta: " + json.dumps(_jsonable(stable), sort_keys=True) + "\n")
+        buf.write("# meta: " + json.dumps(json_ready(stable), sort_keys=True) + "\n")
         buf.write(_HEADER + "\n")
         cols = [list(map(repr, getattr(self, c).tolist())) for c in ("t", *CHANNELS)]
         buf.writelines(",".join(row) + "\n" for row in zip(*cols, self.phase.tolist()))
@@ -227,15 +227,24 @@ def uniform_grid(t_end: float, dt: float) -> np.ndarray:
     return np.arange(n + 1) * dt
 
 
-def _jsonable(obj: Any) -> Any:
+def json_ready(obj: Any, digits: int | None = None) -> Any:
+    """`obj` with numpy scalars and arrays as Python values, non-finite floats as None and,
+    with `digits`, floats rounded to that many significant digits (reproducible JSON).
+
+    >>> json_ready({"a": np.float64(1.23456789), "b": [np.nan, 2]}, digits=3)
+    {'a': 1.23, 'b': [None, 2]}
+    """
     if isinstance(obj, dict) or hasattr(obj, "items"):
-        return {str(k): _jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_jsonable(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return [_jsonable(v) for v in obj.tolist()]
+        return {str(k): json_ready(v, digits) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple, np.ndarray)):
+        return [json_ready(v, digits) for v in (obj.tolist() if isinstance(obj, np.ndarray) else obj)]
     if isinstance(obj, np.generic):
-        return obj.item()
+        obj = obj.item()
+    if isinstance(obj, float):
+        if not math.isfinite(obj):
+            return None
+        if digits is not None and obj != 0:
+            return float(f"{obj:.{digits}g}")
     return obj
 
 

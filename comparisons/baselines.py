@@ -65,7 +65,7 @@ import numpy as np
 
 from analytic.case import Case
 from analytic.errors import BearingError, CaseError, SimulationError
-from analytic.trajectory import Trajectory, atomic_write
+from analytic.trajectory import Trajectory, atomic_write, json_ready
 
 from . import metrics, registry
 
@@ -118,21 +118,6 @@ def document_checksum(doc: Mapping[str, Any]) -> str:
     return sha256(canonical({k: v for k, v in doc.items() if k != "checksum"}))
 
 
-def _plain(obj: Any) -> Any:
-    """JSON-ready: numpy scalars and arrays to Python, NaN and inf to None."""
-    if isinstance(obj, Mapping):
-        return {str(k): _plain(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_plain(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return [_plain(v) for v in obj.tolist()]
-    if isinstance(obj, np.generic):
-        obj = obj.item()
-    if isinstance(obj, float) and not math.isfinite(obj):
-        return None
-    return obj
-
-
 def _num(x: Any, digits: int = 4) -> str:
     if x is None:
         return "n/a"
@@ -180,7 +165,7 @@ class Curves:
 
     def to_text(self, meta: Mapping[str, Any]) -> str:
         buf = io.StringIO()
-        buf.write("# bearing-crosscheck baseline curves: " + canonical(_plain(meta)) + "\n")
+        buf.write("# bearing-crosscheck baseline curves: " + canonical(json_ready(meta)) + "\n")
         buf.write(",".join(CURVE_COLUMNS) + "\n")
         f = f"%.{_CURVE_DIGITS}g"
         cols = [[f"{x:.6f}".rstrip("0").rstrip(".") or "0" for x in self.t.tolist()]]
@@ -281,22 +266,22 @@ def engine_record(name: str, case: Case, aligned: Case, tr: Trajectory, ref: Tra
         "versions": {str(k): str(v) for k, v in tr.meta.get("versions", {}).items()},
         "library_versions": library_versions(),
         "engine_package": engine_package(name),
-        "settings": _plain(tr.meta.get("settings", {})),
-        "aligned_case": _plain(aligned.to_dict()),
-        "case_changes": _plain(changes),
+        "settings": json_ready(tr.meta.get("settings", {})),
+        "aligned_case": json_ready(aligned.to_dict()),
+        "case_changes": json_ready(changes),
         "alignment_notes": list(tr.meta.get("alignment", [])),
         "t_end": float(tr.t[-1]),
         "sample_dt": metrics.sampling_step(tr),
         "message": str(tr.meta.get("message", "")),
-        "metrics": {m.name: _plain({"value": m.value, "unit": m.unit, "tolerance": m.tolerance, "passed": m.passed,
+        "metrics": {m.name: json_ready({"value": m.value, "unit": m.unit, "tolerance": m.tolerance, "passed": m.passed,
                                     "note": m.note}) for m in pc.metrics},
         "acceptance": {"swing_amplitude": float(tol["swing_amplitude_error"].value),
                        "swing_time": float(tol["swing_time_error"].value),
                        "event_time": event_tol,
                        "normal_force": float(tol["normal_force_range_error"].value)},
-        "swing_ends": {"t": _plain(ends.t), "q2": _plain(ends.q2)},
+        "swing_ends": {"t": json_ready(ends.t), "q2": json_ready(ends.q2)},
         "events": _events(tr),
-        "rolling_phases": _plain(merged),
+        "rolling_phases": json_ready(merged),
     }
     return record, curves
 
@@ -325,7 +310,7 @@ class DriftRow:
     note: str = ""
 
     def to_dict(self) -> dict[str, Any]:
-        return _plain({"engine": self.engine, "quantity": self.quantity, "unit": self.unit, "baseline": self.baseline,
+        return json_ready({"engine": self.engine, "quantity": self.quantity, "unit": self.unit, "baseline": self.baseline,
                        "new": self.new, "change": self.change, "tolerance": self.tolerance, "drifted": self.drifted,
                        "note": self.note})
 
@@ -517,7 +502,7 @@ def _clip(key: str, change: float | None, base: Mapping[str, Any], dt: float, dt
         value = cap if cap is not None else None
         why = (f"no step-study value (n/a at dt or dt/2): {why_cap}, {_num(cap)} {unit}" if cap is not None
                else "no step-study value and no acceptance tolerance: not checked")
-        return _plain({"value": value, "unit": unit, "change_dt_half": None, "floor": floor, "cap": cap, "derivation": why})
+        return json_ready({"value": value, "unit": unit, "change_dt_half": None, "floor": floor, "cap": cap, "derivation": why})
     change = abs(float(change))
     raw = DRIFT_FACTOR * change
     value = raw if cap is None else min(raw, cap)
@@ -527,7 +512,7 @@ def _clip(key: str, change: float | None, base: Mapping[str, Any], dt: float, dt
         why += f", capped at {why_cap} ({_num(cap)} {unit})"
     if raw < floor:
         why += f", raised to the floor: {why_floor} ({_num(floor)} {unit})"
-    return _plain({"value": _sig(value), "unit": unit, "change_dt_half": _sig(change), "floor": _sig(floor), "cap": cap,
+    return json_ready({"value": _sig(value), "unit": unit, "change_dt_half": _sig(change), "floor": _sig(floor), "cap": cap,
                    "derivation": why})
 
 
@@ -885,7 +870,7 @@ def record_baseline(case_arg: str | Path = "paper", engines: Sequence[str] | Non
     doc = {
         "kind": KIND,
         "schema_version": SCHEMA_VERSION,
-        "case": {"name": case.name, "source": case.source, "values": _plain(case.to_dict())},
+        "case": {"name": case.name, "source": case.source, "values": json_ready(case.to_dict())},
         "t_end": float(t_end),
         "sample_dt": float(sample_dt),
         "curve_dt": CURVE_DT,
@@ -1023,7 +1008,7 @@ def _differences(sec: Mapping[str, Any], p: _Plan) -> list[str]:
     notes = []
     old_s = sec["settings"]
     for k in sorted(set(old_s) | set(p.settings)):
-        a, b = old_s.get(k), _plain(p.settings.get(k))
+        a, b = old_s.get(k), json_ready(p.settings.get(k))
         if a != b:
             notes.append(f"setting {k}: {a!r} -> {b!r}")
     old_c = Case.from_dict(sec["aligned_case"]).physical()
@@ -1046,7 +1031,7 @@ def _obtained(base: Baseline, engine: str, new: dict[str, Any], new_curves: Curv
         return []
     try:
         write_gz(files[0], new_curves.to_text({"engine": engine, "case": base.case_name, "dt": CURVE_DT, "obtained": True}))
-        doc = {"engine": engine, "obtained": _plain(new), "drift": [r.to_dict() for r in ec.rows], "notes": ec.notes}
+        doc = {"engine": engine, "obtained": json_ready(new), "drift": [r.to_dict() for r in ec.rows], "notes": ec.notes}
         atomic_write(files[1], json.dumps(doc, indent=1, sort_keys=True, allow_nan=False) + "\n")
         overlay_figure(base, engine, new_curves, ec, files[2])
     except OSError as exc:  # a read-only baseline directory must not hide the verdict
@@ -1159,7 +1144,7 @@ def write_check_report(result: CheckResult, folder: str | Path) -> list[Path]:
     doc = {"baseline": str(result.baseline), "case": result.case, "t_end": result.t_end, "exit_code": result.exit_code,
            "engines": [{"engine": e.engine, "status": e.status, "message": e.message, "versions": e.versions,
                         "notes": e.notes, "obtained": e.obtained, "rows": [r.to_dict() for r in e.rows]} for e in result.engines]}
-    atomic_write(js, json.dumps(_plain(doc), indent=1, sort_keys=True, allow_nan=False) + "\n")
+    atomic_write(js, json.dumps(json_ready(doc), indent=1, sort_keys=True, allow_nan=False) + "\n")
     return [md, js]
 
 

@@ -21,7 +21,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from analytic.case import Case
-from analytic.trajectory import Trajectory
+from analytic.trajectory import Trajectory, json_ready
 
 from . import metrics
 from .sweeps import task_metrics
@@ -46,7 +46,7 @@ class Claim:
 
     def to_dict(self) -> dict[str, Any]:
         return {"id": self.id, "quote": self.quote, "where": self.where, "criterion": self.criterion,
-                "verdict": self.verdict, "finding": self.finding, "numbers": metrics._clean(self.numbers)}
+                "verdict": self.verdict, "finding": self.finding, "numbers": json_ready(self.numbers, digits=9)}
 
 
 @dataclass

@@ -35,7 +35,7 @@ import numpy as np
 
 from analytic.case import Case
 from analytic.coulomb import mechanical_energy
-from analytic.trajectory import Trajectory
+from analytic.trajectory import Trajectory, json_ready
 
 DEG = 180.0 / math.pi
 #: The one given tolerance: engines must match the aligned reference's swing-end amplitudes
@@ -702,7 +702,7 @@ def _metric(name: str, value: float | None, tol: Mapping[str, Tolerance], detail
         return Metric(name, spec.unit, None, t, False if t is not None else None, spec.definition, detail or {},
                       note or "not finite")
     passed = None if value is None or t is None else bool(abs(value) <= t * (1 + 1e-9) + 1e-15)
-    return Metric(name, spec.unit, _round(value), _round(t), passed, spec.definition, _clean(detail or {}), note)
+    return Metric(name, spec.unit, _round(value), _round(t), passed, spec.definition, json_ready(detail or {}, digits=9), note)
 
 
 @dataclass(frozen=True)
@@ -855,14 +855,6 @@ def _round(x: Any, digits: int = 9) -> Any:
     if isinstance(x, (int, np.integer)) and not isinstance(x, bool):
         return int(x)
     return x
-
-
-def _clean(obj: Any) -> Any:
-    if isinstance(obj, Mapping):
-        return {str(k): _clean(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple, np.ndarray)):
-        return [_clean(v) for v in (obj.tolist() if isinstance(obj, np.ndarray) else obj)]
-    return _round(obj)
 
 
 def summary(metrics: Sequence[Metric]) -> dict[str, Any]:

@@ -31,7 +31,7 @@ from typing import Any, Iterable, Sequence
 
 import numpy as np
 
-from analytic.trajectory import Trajectory, atomic_write
+from analytic.trajectory import Trajectory, atomic_write, json_ready
 
 from . import metrics, plotting
 from .comparison import ComparisonResult, PairResult
@@ -629,7 +629,7 @@ def metrics_document(result: ComparisonResult, figures: Sequence[FigureInfo] = (
             "work_precision_wall_time_s": {f"{w.engine} x{w.factor:g}": w.wall_time for w in result.work_precision},
         },
     }
-    return metrics._clean(doc)
+    return json_ready(doc, digits=9)
 
 
 def _settings(tr: Trajectory | None) -> dict[str, Any]:
