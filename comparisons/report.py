@@ -301,14 +301,21 @@ def figure_amplitudes(result: ComparisonResult):
         a1.plot([s["t"] for s in se], [s["amplitude_deg"] for s in se], marker=".", lw=0.8, color=f"C{i}", label=p.model)
         if p.kind == "engine":
             a2.plot(t_ref, m.detail["per_swing_deg"], marker="o", ms=3, lw=0.8, color=f"C{i}", label=p.model)
-    tol = next((p.metric("swing_amplitude_error").tolerance for p in _ok_pairs(result, "engine")
-                if p.metric("swing_amplitude_error") is not None), None)
+    return _finish_with_error_panel(fig, a1, a2, result, "swing_amplitude_error", "{tol:g} deg",
+                                    "|q2| at swing ends (deg)", "Swing-end amplitudes (q2' = 0)", "engine - aligned ref (deg)")
+
+
+def _finish_with_error_panel(fig, a1, a2, result: ComparisonResult, metric: str, tol_text: str, top_label: str,
+                             title: str, bottom_label: str):
+    """Labels, legends and grids of a two-panel figure (values above, engine errors below), with
+    the first engine pair's tolerance of `metric` shaded in the error panel."""
+    tol = next((p.metric(metric).tolerance for p in _ok_pairs(result, "engine") if p.metric(metric) is not None), None)
     if tol:
-        a2.axhspan(-tol, tol, color="0.88", zorder=0, label=f"tolerance ±{tol:g} deg")
-    a1.set_ylabel("|q2| at swing ends (deg)")
-    a1.set_title("Swing-end amplitudes (q2' = 0)")
+        a2.axhspan(-tol, tol, color="0.88", zorder=0, label="tolerance ±" + tol_text.format(tol=tol))
+    a1.set_ylabel(top_label)
+    a1.set_title(title)
     a1.legend(fontsize=8, ncol=3)
-    a2.set_ylabel("engine - aligned ref (deg)")
+    a2.set_ylabel(bottom_label)
     a2.set_xlabel("t (s)")
     if a2.get_legend_handles_labels()[0]:
         a2.legend(fontsize=8, ncol=3)
@@ -334,21 +341,8 @@ def figure_energy(result: ComparisonResult):
             d = metrics.dissipated_energy(p.aligned_case, x) - metrics.dissipated_energy(p.aligned_case, r)
             k = max(1, d.size // 20000)
             a2.plot(x.t[::k], d[::k], lw=0.9, color=f"C{i}", label=p.model)
-    tol = next((p.metric("energy_dissipated_error").tolerance for p in _ok_pairs(result, "engine")
-                if p.metric("energy_dissipated_error") is not None), None)
-    if tol:
-        a2.axhspan(-tol, tol, color="0.88", zorder=0, label=f"tolerance ±{tol:.2g} J")
-    a1.set_ylabel("E(0) - E(t) (J)")
-    a1.set_title("Mechanical energy dissipated")
-    a1.legend(fontsize=8, ncol=3)
-    a2.set_ylabel("engine - aligned ref (J)")
-    a2.set_xlabel("t (s)")
-    if a2.get_legend_handles_labels()[0]:
-        a2.legend(fontsize=8, ncol=3)
-    for a in (a1, a2):
-        a.grid(alpha=0.3)
-    fig.tight_layout()
-    return fig
+    return _finish_with_error_panel(fig, a1, a2, result, "energy_dissipated_error", "{tol:.2g} J",
+                                    "E(0) - E(t) (J)", "Mechanical energy dissipated", "engine - aligned ref (J)")
 
 
 def figure_work_precision(result: ComparisonResult):
