@@ -204,24 +204,19 @@ class _JournalInBore(StepEngine):
         before, self._state = self._state, self._body_values(self._body)
         self._last_step = (before, self._state)
 
-    @staticmethod
-    def _body_values(body: pymunk.Body) -> tuple[float, float, float, float, float, float]:
-        """(x, y) of O', the velocity of B*, the angular velocity and the angle."""
+    def _body_values(self, body: pymunk.Body) -> tuple[float, ...]:
+        """(x, y) of O', the velocity of B*, the angular velocity, the angle, and the velocity of
+        O' = that of B* + w x (O' - B*) (read once per step: the hot loop is Python)."""
         x, y = body.position
         vx, vy = body.velocity
-        return x, y, vx, vy, body.angular_velocity, body.angle
-
-    def _centre_velocity(self, values: tuple[float, ...]) -> tuple[float, float]:
-        """The velocity of O' = that of B* + w x (O' - B*)."""
-        _, _, vx, vy, w, a = values
-        L = self._case.arm_length
-        return vx - w * L * math.cos(a), vy - w * L * math.sin(a)
+        w, a = body.angular_velocity, body.angle
+        wL = w * self._case.arm_length
+        return x, y, vx, vy, w, a, vx - wL * math.cos(a), vy - wL * math.sin(a)
 
     def _contact_kinematics(self, values: tuple[float, ...]) -> tuple[float, float, float]:
         """|OO'|, q1' and slip: the velocities of O' and of the journal's point at C along the
         tangent a2 = (cos q1, sin q1) = (-y, x) / |OO'|."""
-        x, y, *_, w, _ = values
-        ux, uy = self._centre_velocity(values)
+        x, y, _, _, w, _, ux, uy = values
         rho = math.hypot(x, y)
         along = (uy * x - ux * y) / rho
         return rho, along / rho, along + w * self._case.journal_radius
@@ -237,7 +232,7 @@ class _JournalInBore(StepEngine):
 
     def _read(self) -> tuple[float, float, float, float, float, float, bool]:
         """The outputs; also tracks |OO'| - (R - r) and the samples without contact."""
-        x, y, _, _, w, a = self._state
+        x, y, _, _, w, a, _, _ = self._state
         rho, q1dot, slip = self._contact_kinematics(self._state)
         normal = self._normal_force(*self._last_step)
         depth, c = rho - self._case.clearance, self._case.clearance
@@ -359,8 +354,7 @@ class PymunkTangent(_JournalInBore):
 
     def _prepare_step(self, dt: float) -> None:
         """Turn the bore to the journal centre's direction at x + u dt; switch the friction."""
-        x, y = self._state[:2]
-        ux, uy = self._centre_velocity(self._state)
+        x, y, *_, ux, uy = self._state
         self._bore.angle = math.atan2(x + ux * dt, -(y + uy * dt))
         if self._switch:
             stuck = abs(self._contact_kinematics(self._state)[2]) < self._stick_speed
