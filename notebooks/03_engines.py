@@ -22,7 +22,7 @@
 # |---|---|---|---|
 # | `exudyn` | Exudyn, `ObjectContactSphereSphere` (hollow sphere) | penalty: stiffness k and damping on the penetration | one coefficient (mu_k), regularized below the slip speed eps1 |
 # | `exudyn-stiction` | the same | the same | mu_s while the contact sticks, mu_k while it slides (switched after every step) |
-# | `pymunk-ring` | pymunk (Chipmunk2D), bore as a ring of ~500 static segments | rigid, velocity-level impulses | one coefficient |
+# | `pymunk-ring` | pymunk (Chipmunk2D), bore as a ring of static segments (71 by default: the fewest whose sagitta is half the clearance) | rigid, velocity-level impulses | one coefficient |
 # | `pymunk-tangent` | pymunk, one segment turned to the bore's tangent every step | rigid | one coefficient (option: switch mu_s / mu_k) |
 #
 # This notebook runs them against the exact reference, changes the step size and the contact
@@ -245,8 +245,8 @@ for name in ("exudyn", "pymunk-tangent"):
 #   takes the rest); pymunk's velocity-level contact is inelastic and removes almost all of it, at
 #   every step.
 #
-# If a step is refused, the adapter says why in one line (pymunk: Chipmunk's position correction,
-# given per step, would underflow at half the default step).
+# If a setting is refused (a step that does not divide the sampling, say), the adapter says why in
+# one line.
 #
 # ## Contact stiffness
 #
