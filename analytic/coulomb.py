@@ -285,8 +285,10 @@ def simulate(
         seg_bounds[-1] = (seg_bounds[-1][0], si, mode, fdir)
         t, y = t_new, y_new.copy()
         new_segment = False
-        if code == integrator.BUFFER_FULL:
+        if code == integrator.BUFFER_FULL:  # the step was accepted but not stored: store it, go on
             sol_t, sol_y = np.concatenate([sol_t, sol_t]), np.concatenate([sol_y, sol_y])
+            sol_t[si], sol_y[si] = t, y
+            si += 1
             continue
         if code == integrator.REACHED_END:
             break
