@@ -146,7 +146,10 @@ def test_bad_options(paper, kw):
         coulomb.simulate(paper, **{"t_end": 1.0, **kw})
 
 
-def test_solver_points_output(paper):
-    tr = coulomb.simulate(paper, t_end=0.2, sample_dt=None)
-    assert np.all(np.diff(tr.t) >= 0)
-    assert tr.meta["solver"]["n_steps"] <= len(tr) <= tr.meta["solver"]["n_steps"] + 2 * len(tr.meta["events"]) + 2
+@pytest.mark.parametrize("t_end", [0.2, 40.0])  # 40 s outgrows the first output buffer (1e5 points) twice
+def test_solver_points_output(paper, t_end):
+    tr = coulomb.simulate(paper, t_end=t_end, sample_dt=None)
+    assert np.all(np.diff(tr.t) >= 0) and tr.t[-1] == t_end
+    # every accepted step, the start, and the post-switch state of every switch
+    switches = sum(e["kind"] in ("rolling_entry", "rolling_end", "sliding_start") for e in tr.meta["events"])
+    assert len(tr) == tr.meta["solver"]["n_steps"] + switches + 1
