@@ -107,9 +107,8 @@ def run(
         y = y_new.copy()
         n_steps += ns
         n_rhs += nr
-        if code == integrator.BUFFER_FULL:
+        if code == integrator.BUFFER_FULL:  # the step was accepted but not stored: it is the restart point
             sol_t, sol_y = np.concatenate([sol_t, sol_t]), np.concatenate([sol_y, sol_y])
-            si -= 1  # the restart point is written again
             continue
         if code == integrator.REACHED_END:
             break

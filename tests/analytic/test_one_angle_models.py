@@ -114,3 +114,10 @@ def test_friction_circle_refuses_a_case_without_a_unique_solution(paper):
                               centroidal_inertia=1e-4, arm_length=0.3)
     with pytest.raises(CaseError, match="^mu_kinetic: the friction circle"):
         friction_circle.simulate(heavy, t_end=0.1)
+
+
+def test_solver_points_output_past_buffer_growth(paper):
+    # 300 s of Dahl: ~34,000 steps outgrow the first output buffer (20,000 points)
+    tr = dahl.simulate(paper, t_end=300.0, sample_dt=None)
+    assert np.all(np.diff(tr.t) >= 0) and tr.t[-1] == 300.0
+    assert len(tr) == tr.meta["solver"]["n_steps"] + len(tr.meta["events"]) + 1
