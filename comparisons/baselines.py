@@ -64,7 +64,7 @@ from typing import Any, Callable, Iterable, Mapping, Sequence
 import numpy as np
 
 from analytic.case import Case
-from analytic.errors import BearingError, CaseError, SimulationError
+from analytic.errors import BearingError, SimulationError
 from analytic.trajectory import Trajectory, atomic_write, json_ready
 
 from . import metrics, registry
