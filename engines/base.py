@@ -16,11 +16,19 @@ A stepping engine subclasses :class:`StepEngine` and implements, in order:
 
 1. ``capabilities`` and ``description`` class attributes and ``versions()``;
 2. ``default_settings(case)``: must contain ``dt`` (the step, s); every other key is engine-native;
-3. ``_build(case, settings)``: create the world, the journal at its initial state;
-4. ``_step(dt)``: advance by one step;
-5. ``_read()``: return ``(q1, q2, q1dot, q2dot, normal_force, slip, sticking)`` in SI, q1 being
-   the direction of the journal centre seen from the bearing centre, measured like q2 from the
-   downward vertical.
+3. ``_build(case, settings) -> tuple[float, ...]``: create the world, the journal at its initial
+   state; return the record of t = 0 (below);
+4. ``_advance(samples, per_sample, dt, out)``: the hot loop, in the engine's own terms: take
+   ``samples * per_sample`` steps of ``dt`` and append, after every ``per_sample`` steps, one
+   record (a fixed number of floats, the engine's raw state) to ``out``, an ``array("d")``;
+5. ``_outputs(records, t)``: the ``(n, width)`` records at the times ``t`` turned, with numpy,
+   into ``(q1, q2, q1dot, q2dot, normal_force, slip, sticking)`` in SI, q1 being the direction
+   of the journal centre seen from the bearing centre, measured like q2 from the downward
+   vertical; raise `SimulationError` at the first record that is not physical.
+
+Only the stepping runs per step in Python; everything derived from the state is computed a
+chunk of samples at a time (1 % of the run), which also sets how often progress is reported
+and how far past a failure an engine runs before it is stopped.
 
 The base does the bookkeeping: settings validation (unknown keys, non-positive steps),
 sampling on the uniform grid, a progress callback, non-finite detection, wall time, versions
@@ -32,6 +40,7 @@ from __future__ import annotations
 
 import math
 import time
+from array import array
 from dataclasses import dataclass
 from typing import Any, Callable, Mapping
 
@@ -119,40 +128,47 @@ class StepEngine:
         """Human-readable notes on what the engine cannot represent."""
         return []
 
-    def _build(self, case: Case, settings: Mapping[str, Any]) -> None:  # pragma: no cover - abstract
+    def _build(self, case: Case, settings: Mapping[str, Any]) -> tuple[float, ...]:  # pragma: no cover - abstract
         raise NotImplementedError
 
-    def _step(self, dt: float) -> None:  # pragma: no cover - abstract
+    def _advance(self, samples: int, per_sample: int, dt: float, out: array) -> None:  # pragma: no cover - abstract
         raise NotImplementedError
 
-    def _read(self) -> tuple[float, float, float, float, float, float, bool]:  # pragma: no cover - abstract
+    def _outputs(self, records: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, ...]:  # pragma: no cover - abstract
         raise NotImplementedError
 
     def simulate(self, case: Case, t_end: float = 15.0, sample_dt: float = 1e-4, progress: Progress | None = None, **overrides: Any) -> Trajectory:
         """Run the engine from the case's initial state and sample every `sample_dt` seconds."""
         settings, grid, dt, per_sample = prepare_run(self, case, t_end, sample_dt, overrides)
         wall0 = time.perf_counter()
-        self._build(case, settings)
-        samples: list[tuple] = []
-        report_every = max(1, grid.size // 100)
-        step, read, finite = self._step, self._read, math.isfinite  # plain Python in the hot loop
-        for i in range(grid.size):
-            if i:
-                for _ in range(per_sample):
-                    step(dt)
-            sample = read()
-            if not all(map(finite, sample[:6])):
-                raise SimulationError(f"{self.name}: non-finite state at t = {grid[i]:.6g} s (step {dt:g} s too large?)")
-            samples.append(sample)
-            if progress is not None and i % report_every == 0:
-                progress(float(grid[i]), float(t_end))
+        first = self._build(case, settings)
+        chunks = [self._checked_outputs(np.array([first], dtype=float), grid[:1], dt)]
+        if progress is not None:
+            progress(0.0, float(t_end))
+        bounds = np.unique(np.linspace(1, grid.size, 101).round().astype(int))
+        for start, stop in zip(bounds[:-1], bounds[1:]):
+            out = array("d")
+            self._advance(int(stop - start), per_sample, dt, out)
+            records = np.frombuffer(out).reshape(stop - start, len(first))
+            chunks.append(self._checked_outputs(records, grid[start:stop], dt))
+            if progress is not None:
+                progress(float(grid[stop - 1]), float(t_end))
         wall = time.perf_counter() - wall0
-        rows = np.array([s_[:6] for s_ in samples], dtype=float)
-        phase = np.array(["sliding", "rolling"])[np.array([s_[6] for s_ in samples], dtype=np.intp)]
+        *columns, sticking = (np.concatenate(c) for c in zip(*chunks))
+        phase = np.where(sticking, "rolling", "sliding")
         return Trajectory(
-            grid, *rows.T, phase,
+            grid, *columns, phase,
             meta=engine_meta(self, case, settings, wall, t_end, sample_dt, phase, grid),
         )
+
+    def _checked_outputs(self, records: np.ndarray, t: np.ndarray, dt: float) -> tuple[np.ndarray, ...]:
+        """`_outputs` of the records up to the first non-finite one, which is then reported."""
+        finite = np.isfinite(records).all(axis=1)
+        bad = int(np.argmin(finite)) if not finite.all() else None
+        outputs = self._outputs(records[:bad], t[:bad])
+        if bad is not None:
+            raise SimulationError(f"{self.name}: non-finite state at t = {t[bad]:.6g} s (step {dt:g} s too large?)")
+        return outputs
 
 
 def engine_meta(engine: Any, case: Case, settings: Mapping[str, Any], wall: float, t_end: float, sample_dt: float, phase: np.ndarray, grid: np.ndarray) -> dict[str, Any]:

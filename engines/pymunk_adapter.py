@@ -32,8 +32,10 @@ The mapping of the case onto pymunk, written down once:
 from __future__ import annotations
 
 import math
+from array import array
 from typing import Any, Mapping
 
+import numpy as np
 import pymunk
 
 from analytic.case import Case
@@ -150,24 +152,27 @@ class _JournalInBore(StepEngine):
         return tr.with_meta(alignment=self.alignment_notes(case, **overrides), contact=contact)
 
     # Stepping --------------------------------------------------------------------------
-    def _build(self, case: Case, settings: Mapping[str, Any]) -> None:
+    # A record, read once per step: O' = (x, y), the velocity of B*, the angular velocity and
+    # the angle, and the change of B*'s velocity over the step that ended at the sample.
+    def _build(self, case: Case, settings: Mapping[str, Any]) -> tuple[float, ...]:
         self._build_world(case, settings)
         # N(0): no step has been solved yet, so the first step is taken on a copy of the world.
-        self._last_step = (self._state, self._probe_first_step(case, settings))
+        after = self._probe_first_step(case, settings)
+        return (*self._now, after[2] - self._now[2], after[3] - self._now[3])
 
     def _probe_first_step(self, case: Case, settings: Mapping[str, Any]) -> tuple[float, ...]:
         """The body values after one step of a copy of the world (the world itself stays at t = 0)."""
         if _SPACE_COPY_KEEPS_CONTACTS:
             probe = self._space.copy()
             probe.step(self._dt)
-            return self._body_values(next(b for b in probe.bodies if b.body_type == pymunk.Body.DYNAMIC))
+            return _body_values(next(b for b in probe.bodies if b.body_type == pymunk.Body.DYNAMIC))
         # pymunk 6 (Chipmunk 7.0.3): a copied space finds no contact in its first step (free fall,
         # N(0) = 0); step a second, identical build instead, then restore this one.
         saved = dict(vars(self))
         try:
             self._build_world(case, settings)
             self._space.step(self._dt)
-            return self._body_values(self._body)
+            return _body_values(self._body)
         finally:
             vars(self).clear()
             vars(self).update(saved)
@@ -191,60 +196,76 @@ class _JournalInBore(StepEngine):
         body.angular_velocity = w
         self._journal = pymunk.Circle(body, case.journal_radius)
         self._journal.friction = case.mu_kinetic
-        self._state = self._body_values(body)
+        self._now = _body_values(body)
         space.add(body, self._journal, *self._add_bore(case, settings))
-        self._depth, self._no_contact, self._steps = [math.inf, -math.inf], 0, 0
+        self._depth, self._no_contact = [math.inf, -math.inf], 0
 
     def _add_bore(self, case: Case, settings: Mapping[str, Any]) -> list:  # pragma: no cover - abstract
         raise NotImplementedError
 
-    def _step(self, dt: float) -> None:
-        self._space.step(dt)
-        self._steps += 1
-        before, self._state = self._state, self._body_values(self._body)
-        self._last_step = (before, self._state)
+    #: Called before every step with the body values and the step (`PymunkTangent` turns its
+    #: bore); None for a bore that stays put.
+    _before_step = None
 
-    def _body_values(self, body: pymunk.Body) -> tuple[float, ...]:
-        """(x, y) of O', the velocity of B*, the angular velocity, the angle, and the velocity of
-        O' = that of B* + w x (O' - B*) (read once per step: the hot loop is Python)."""
-        x, y = body.position
-        vx, vy = body.velocity
-        w, a = body.angular_velocity, body.angle
-        wL = w * self._case.arm_length
-        return x, y, vx, vy, w, a, vx - wL * math.cos(a), vy - wL * math.sin(a)
+    def _advance(self, samples: int, per_sample: int, dt: float, out: array) -> None:
+        """The hot loop: step, read the body (pymunk's public properties, once each)."""
+        space, body, before_step = self._space, self._body, self._before_step
+        x, y, vx, vy, w, a = self._now
+        for _ in range(samples):
+            for _ in range(per_sample):
+                if before_step is not None:
+                    before_step(x, y, vx, vy, w, a, dt)
+                vx0, vy0 = vx, vy
+                space.step(dt)
+                x, y = body.position
+                vx, vy = body.velocity
+                w, a = body.angular_velocity, body.angle
+            out.extend((x, y, vx, vy, w, a, vx - vx0, vy - vy0))
+        self._now = x, y, vx, vy, w, a
 
-    def _contact_kinematics(self, values: tuple[float, ...]) -> tuple[float, float, float]:
-        """|OO'|, q1' and slip: the velocities of O' and of the journal's point at C along the
-        tangent a2 = (cos q1, sin q1) = (-y, x) / |OO'|."""
-        x, y, _, _, w, _, ux, uy = values
-        rho = math.hypot(x, y)
-        along = (uy * x - ux * y) / rho
-        return rho, along / rho, along + w * self._case.journal_radius
+    def _outputs(self, records: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, ...]:
+        """The outputs of the records; also tracks |OO'| - (R - r) and the samples without contact.
 
-    def _normal_force(self, before: tuple[float, ...], after: tuple[float, ...]) -> float:
-        """N over a step.  The contact is the only force on the journal besides gravity, so
-        its impulse is m (v - v0) - m g dt (v0, v: velocities of B* before and after); N is
-        its inward radial component over dt (all contacts together)."""
-        m, dt = self._case.mass, self._dt
-        x, y = after[:2]
-        jx, jy = m * (after[2] - before[2]), m * (after[3] - before[3] + self._case.gravity * dt)
-        return -(jx * x + jy * y) / (math.hypot(x, y) * dt)
-
-    def _read(self) -> tuple[float, float, float, float, float, float, bool]:
-        """The outputs; also tracks |OO'| - (R - r) and the samples without contact."""
-        x, y, _, _, w, a, _, _ = self._state
-        rho, q1dot, slip = self._contact_kinematics(self._state)
-        normal = self._normal_force(*self._last_step)
-        depth, c = rho - self._case.clearance, self._case.clearance
-        if abs(depth) > c:
-            where = "through the bore" if depth > 0 else "into the clearance"
+        N: the contact is the only force on the journal besides gravity, so its impulse over
+        the step is m dv - m g dt; N is its inward radial component over dt."""
+        case, dt = self._case, self._dt
+        x, y, _, _, w, a, dvx, dvy = records.T
+        rho, q1dot, slip = _contact_kinematics(np, case, *records.T[:6])
+        normal = -case.mass * (dvx * x + (dvy + case.gravity * dt) * y) / (rho * dt)
+        c = case.clearance
+        depth = rho - c
+        lost = np.flatnonzero(np.abs(depth) > c)
+        if lost.size:
+            i = lost[0]
+            where = "through the bore" if depth[i] > 0 else "into the clearance"
             raise SimulationError(
-                f"{self.name}: the journal left its contact ({where}, |OO'| = {rho / c:.3g} clearances) "
-                f"at t = {self._steps * self._dt:.6g} s; step {self._dt:g} s too large?"
+                f"{self.name}: the journal left its contact ({where}, |OO'| = {rho[i] / c:.3g} clearances) "
+                f"at t = {t[i]:.6g} s; step {dt:g} s too large?"
             )
-        self._depth[0], self._depth[1] = min(self._depth[0], depth), max(self._depth[1], depth)
-        self._no_contact += normal < 1e-9 * self._case.weight  # the round-off of m dv / dt
-        return math.atan2(x, -y), a, q1dot, w, normal, slip, abs(slip) < self._stick_speed
+        if depth.size:
+            self._depth[0], self._depth[1] = min(self._depth[0], depth.min()), max(self._depth[1], depth.max())
+        self._no_contact += int(np.sum(normal < 1e-9 * case.weight))  # the round-off of m dv / dt
+        return np.arctan2(x, -y), a, q1dot, w, normal, slip, np.abs(slip) < self._stick_speed
+
+
+def _body_values(body: pymunk.Body) -> tuple[float, float, float, float, float, float]:
+    """(x, y) of the body's origin O', the velocity of B*, the angular velocity, the angle."""
+    x, y = body.position
+    vx, vy = body.velocity
+    return x, y, vx, vy, body.angular_velocity, body.angle
+
+
+def _contact_kinematics(xp: Any, case: Case, x, y, vx, vy, w, a):
+    """|OO'|, q1' and slip from the body values, with `xp` = math (numbers) or numpy (arrays).
+
+    The velocity of O' is that of B* plus w x (O' - B*); q1' and slip are the velocities of O'
+    and of the journal's material point at C along the tangent a2 = (-y, x) / |OO'|
+    (slip = rho q1' + r q2', rho = |OO'|)."""
+    wL = w * case.arm_length
+    ux, uy = vx - wL * xp.cos(a), vy - wL * xp.sin(a)
+    rho = xp.hypot(x, y)
+    along = (uy * x - ux * y) / rho
+    return rho, along / rho, along + w * case.journal_radius
 
 
 class PymunkRing(_JournalInBore):
@@ -349,19 +370,16 @@ class PymunkTangent(_JournalInBore):
         segment = pymunk.Segment(self._bore, (-half, -R), (half, -R), 0.0)
         segment.friction = 1.0
         self._switch, self._mu = settings["static_kinetic_switch"], case.mu_kinetic
-        self._prepare_step(settings["dt"])
+        self._before_step(*self._now, settings["dt"])
         return [self._bore, segment]
 
-    def _prepare_step(self, dt: float) -> None:
+    def _before_step(self, x: float, y: float, vx: float, vy: float, w: float, a: float, dt: float) -> None:
         """Turn the bore to the journal centre's direction at x + u dt; switch the friction."""
-        x, y, *_, ux, uy = self._state
+        wL = w * self._case.arm_length
+        ux, uy = vx - wL * math.cos(a), vy - wL * math.sin(a)  # the velocity of O'
         self._bore.angle = math.atan2(x + ux * dt, -(y + uy * dt))
         if self._switch:
-            stuck = abs(self._contact_kinematics(self._state)[2]) < self._stick_speed
+            stuck = abs(_contact_kinematics(math, self._case, x, y, vx, vy, w, a)[2]) < self._stick_speed
             mu = self._case.mu_static if stuck else self._case.mu_kinetic
             if mu != self._mu:
                 self._journal.friction = self._mu = mu
-
-    def _step(self, dt: float) -> None:
-        self._prepare_step(dt)
-        super()._step(dt)

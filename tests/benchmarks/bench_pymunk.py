@@ -93,7 +93,7 @@ def accuracy(job: tuple[str, str, dict]) -> dict:
 
 
 class _Null(StepEngine):
-    """Does nothing: the cost of the base's per-sample bookkeeping."""
+    """Does nothing: the cost of the base's bookkeeping (chunks, checks, the trajectory)."""
 
     name, description = "null", "no engine"
     capabilities = Capabilities(False, False, "rigid")
@@ -104,14 +104,18 @@ class _Null(StepEngine):
     def default_settings(self, case: Case) -> dict:
         return {"dt": 1e-4}
 
-    def _build(self, case, settings) -> None:
-        pass
+    def _build(self, case, settings) -> tuple[float, ...]:
+        return (0.0,)
 
-    def _step(self, dt: float) -> None:
-        pass
+    def _advance(self, samples: int, per_sample: int, dt: float, out) -> None:
+        for _ in range(samples):
+            for _ in range(per_sample):
+                pass
+            out.append(0.0)
 
-    def _read(self):
-        return 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, False
+    def _outputs(self, records, t):
+        zero = np.zeros(len(t))
+        return zero, zero, zero, zero, zero + 1.0, zero, zero.astype(bool)
 
 
 def speed() -> list[dict]:
