@@ -39,6 +39,7 @@ from __future__ import annotations
 
 import math
 import time
+from typing import Callable
 
 import numpy as np
 from numba import njit
@@ -204,7 +205,7 @@ def simulate(
     eps_limit: bool = False,
     max_events: int = 100_000,
     event_resolution: float = 1e-4,
-    progress=None,
+    progress: Callable[[float, float], None] | None = None,
 ) -> Trajectory:
     """Run the hybrid Coulomb model from the case's initial state.
 
@@ -213,7 +214,8 @@ def simulate(
     (rolling starts at exactly zero slip; the transition has zero length).
     ``max_events`` guards against Zeno-like chattering.  Event functions are checked at
     least every ``event_resolution`` seconds within a step, so that a stick limit crossed
-    and recrossed inside one long rolling step is still found.
+    and recrossed inside one long rolling step is still found.  ``progress(t, t_end)``, if
+    given, is called at the end of every mode (136 times over the 15 s paper case).
     """
     wall0 = time.perf_counter()
     grid = sampling_grid(t_end, sample_dt)
@@ -281,6 +283,8 @@ def simulate(
             grid if grid is not None else empty, gi, out_y, sol_t, sol_y, si, 10_000_000, event_resolution)
         n_steps += ns
         n_rhs += nr
+        if progress is not None:
+            progress(t_new, t_end)
         out_mode[g0:gi], out_fdir[g0:gi] = mode, fdir
         seg_bounds[-1] = (seg_bounds[-1][0], si, mode, fdir)
         t, y = t_new, y_new.copy()

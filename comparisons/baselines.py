@@ -748,17 +748,14 @@ def _run(name: str, case: Case, t_end: float, sample_dt: float, timeout: float |
                         sample_dt=sample_dt, **options)
 
 
-def _failure_text(out: Any) -> str | None:
-    """None if `out` is a complete trajectory, else why not (one line)."""
-    from .isolation import RunFailure
+def _failure_text(out: Any, t_end: float) -> str | None:
+    """None if `out` is a complete trajectory to `t_end`, else why not (one line)."""
+    from .isolation import RunFailure, incomplete
 
     if isinstance(out, RunFailure):
         return f"{out.kind}: {out.message}"
-    if not (np.all(np.isfinite(out.q2)) and np.all(np.isfinite(out.q2dot))):
-        return "non-finite q2"
-    if out.meta.get("status", 0) != 0:
-        return f"stopped at t = {out.t[-1]:.6g} s: {out.meta.get('message', '')}"
-    return None
+    problem = incomplete(out, t_end)
+    return None if problem is None else problem[1]
 
 
 @dataclass
@@ -815,7 +812,7 @@ class _References:
                 except Exception:
                     pass
             out = _run(REFERENCE, case, self.t_end, sample_dt, self.timeout, self.progress, f"{REFERENCE} (reference)")
-            why = _failure_text(out)
+            why = _failure_text(out, self.t_end)
             self._runs[key] = out if why is None else f"reference {REFERENCE}: {why}"
         return self._runs[key]
 
@@ -848,7 +845,7 @@ def record_baseline(case_arg: str | Path = "paper", engines: Sequence[str] | Non
         runs = {}
         for label, opts in (("dt", {}), ("dt/2", {"dt": dt / 2})):
             out = _run(p.name, p.aligned, t_end, p.sample_dt, timeout, progress, f"{p.name} ({label})", **opts)
-            why = _failure_text(out)
+            why = _failure_text(out, t_end)
             if why:
                 raise SimulationError(f"{p.name} at {label}: {why}")
             runs[label] = out
@@ -974,7 +971,7 @@ def run_check(baseline_path: str | Path | None = None, case_arg: str | Path = "p
         progress.line(f"[{i}/{len(plans)}] {p.name}: running {t_end:g} s (dt = {p.settings['dt']:g} s)")
         notes = _differences(sec, p)
         out = _run(p.name, p.aligned, t_end, p.sample_dt, timeout, progress, p.name)
-        why = _failure_text(out)
+        why = _failure_text(out, t_end)
         ref = refs.get(p.aligned, p.sample_dt) if why is None else None
         if why is None and isinstance(ref, str):
             why = ref

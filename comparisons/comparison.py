@@ -19,7 +19,6 @@ Besides the pairs, a comparison runs
 
 from __future__ import annotations
 
-import inspect
 import multiprocessing as mp
 import multiprocessing.connection  # noqa: F401  (mp.connection.wait)
 import os
@@ -31,13 +30,13 @@ from datetime import datetime, timezone
 from pathlib import Path
 from typing import Any, Callable, Mapping, Sequence
 
-import numpy as np
 
 from analytic.case import Case
 from analytic.errors import BearingError, EngineUnavailable
 from analytic.trajectory import Trajectory
 
 from . import metrics, registry
+from .isolation import IsolatedRun, RunFailure, incomplete, run_here
 from .units import load_case, load_tolerances
 
 PAPER_MODELS = ("coulomb", "dahl", "friction-circle", "viscous")
@@ -117,72 +116,22 @@ class Outcome:
         return self.status == "ok"
 
 
-class _Timeout(Exception):
-    pass
-
-
-def _accepts_progress(sim: Any) -> bool:
-    run = getattr(sim, "run", None) or sim.simulate
-    params = inspect.signature(run).parameters
-    return "progress" in params or any(p.kind is p.VAR_KEYWORD for p in params.values())
-
-
-def run_one(run: Run, report: Callable[[float, float], None] | None = None, timeout: float | None = None) -> Outcome:
-    """Do one run in this process; never raises for a failing model."""
-    t0 = time.perf_counter()
-
-    def progress(t: float, t_end: float) -> None:
-        if timeout is not None and time.perf_counter() - t0 > timeout:
-            raise _Timeout()
-        if report is not None:
-            report(t, t_end)
-
-    try:
-        sim = registry.get(run.model)
-        kwargs = dict(run.settings)
-        if _accepts_progress(sim):
-            kwargs["progress"] = progress
-        tr = sim.simulate(run.case, t_end=run.t_end, sample_dt=run.sample_dt, **kwargs)
-    except EngineUnavailable as exc:
-        return Outcome(run.key, "unavailable", str(exc), None, 0.0)
-    except _Timeout:
-        return Outcome(run.key, "timeout", f"stopped after the {timeout:g} s timeout", None, time.perf_counter() - t0)
-    except Exception as exc:  # one engine failing must not lose the report
-        wall = time.perf_counter() - t0
-        if timeout is not None and wall > timeout:
-            return Outcome(run.key, "timeout", f"stopped after the {timeout:g} s timeout ({_one_line(exc)})", None, wall)
-        return Outcome(run.key, "failed", _one_line(exc), None, wall)
-    wall = time.perf_counter() - t0
-    bad = ~(np.isfinite(tr.q2) & np.isfinite(tr.q2dot))
-    if bad.any():
-        return Outcome(run.key, "nan", f"non-finite q2 from t = {tr.t[np.flatnonzero(bad)[0]]:.6g} s", None, wall)
-    if tr.meta.get("status", 0) != 0 or tr.t[-1] < run.t_end - 1e-6:
-        return Outcome(run.key, "failed", f"stopped at t = {tr.t[-1]:.6g} s: {tr.meta.get('message', 'no message')}", tr, wall)
-    return Outcome(run.key, "ok", str(tr.meta.get("message", "reached t_end")), tr, float(tr.meta.get("wall_time", wall)))
-
-
 def _one_line(exc: BaseException) -> str:
     text = str(exc).strip().splitlines()
     return f"{type(exc).__name__}: {text[0] if text else ''}".rstrip(": ")
 
 
-def _child(run: Run, conn, queue, timeout: float | None) -> None:
-    last = [-1.0]
-
-    def report(t: float, t_end: float) -> None:
-        if t - last[0] >= 0.02 * t_end:
-            last[0] = t
-            try:
-                queue.put_nowait((run.key, t, t_end))
-            except Exception:
-                pass
-
-    outcome = run_one(run, report, timeout)
-    try:
-        conn.send(outcome)
-    except Exception as exc:  # e.g. an unpicklable trajectory
-        conn.send(Outcome(run.key, "failed", f"result not transferable: {_one_line(exc)}", None, outcome.wall_time))
-    conn.close()
+def _outcome(run: Run, result: Trajectory | RunFailure) -> Outcome:
+    """A run's result as its row: a failure's kind, a NaN or an early stop (trajectory kept)."""
+    if isinstance(result, RunFailure):
+        status = result.kind if result.kind in ("timeout", "unavailable") else "failed"
+        return Outcome(run.key, status, result.message, None, result.wall_time)
+    wall = float(result.meta.get("wall_time", 0.0))
+    problem = incomplete(result, run.t_end)
+    if problem is None:
+        return Outcome(run.key, "ok", str(result.meta.get("message", "reached t_end")), result, wall)
+    status, message = problem
+    return Outcome(run.key, "nan", message, None, wall) if status == "nan" else Outcome(run.key, "failed", message, result, wall)
 
 
 def _warm_up(runs: Sequence[Run]) -> None:
@@ -203,68 +152,42 @@ ProgressHook = Callable[[str, Run, Mapping[str, Any]], None]  # (event: plan/sta
 
 
 def execute(runs: Sequence[Run], jobs: int = 2, timeout: float | None = 120.0, progress: ProgressHook | None = None) -> dict[str, Outcome]:
-    """Do every run, `jobs` at a time in forked worker processes (in this process if ``jobs == 1``
-    or fork is unavailable); a run over `timeout` seconds is stopped."""
+    """Do every run, `jobs` at a time, each in a forked child (`IsolatedRun`; in this process,
+    `run_here`, if ``jobs == 1`` or fork is unavailable); a run over `timeout` seconds is stopped."""
     order = sorted(runs, key=lambda r: -r.weight)
     out: dict[str, Outcome] = {}
     hook = progress or (lambda *a: None)
+
+    def reporter(run: Run) -> Callable[[float, float], None]:
+        return lambda t, t_end: hook("progress", run, {"t": t, "t_end": t_end})
+
+    def done(run: Run, result: Trajectory | RunFailure) -> None:
+        out[run.key] = outcome = _outcome(run, result)
+        hook("done", run, {"outcome": outcome})
+
     if jobs <= 1 or "fork" not in mp.get_all_start_methods():
         for run in order:
             hook("start", run, {})
-            out[run.key] = o = run_one(run, lambda t, te, r=run: hook("progress", r, {"t": t, "t_end": te}), timeout)
-            hook("done", run, {"outcome": o})
+            done(run, run_here(run.model, run.case, run.t_end, reporter(run), timeout, sample_dt=run.sample_dt, **run.settings))
         return out
     _warm_up(order)
-    ctx = mp.get_context("fork")
-    queue = ctx.Queue()
-    pending = list(order)
-    running: dict[str, tuple[Any, Any, float, Run]] = {}
+    pending, running = list(order), {}
     try:
         while pending or running:
             while pending and len(running) < jobs:
                 run = pending.pop(0)
-                recv, send = ctx.Pipe(duplex=False)
-                proc = ctx.Process(target=_child, args=(run, send, queue, None), daemon=True)
-                proc.start()
-                send.close()
-                running[run.key] = (proc, recv, time.perf_counter(), run)
+                running[run.key] = run, IsolatedRun(run.model, run.case, run.t_end, timeout, reporter(run),
+                                                    sample_dt=run.sample_dt, **run.settings)
                 hook("start", run, {})
-            conns = [v[1] for v in running.values()] + [v[0].sentinel for v in running.values()]
-            mp.connection.wait(conns, timeout=0.2)
-            while True:
-                try:
-                    key, t, t_end = queue.get_nowait()
-                except Exception:
-                    break
-                if key in running:
-                    hook("progress", running[key][3], {"t": t, "t_end": t_end})
-            for key, (proc, recv, start, run) in list(running.items()):
-                outcome = None
-                if recv.poll():
-                    try:
-                        outcome = recv.recv()
-                    except EOFError:
-                        outcome = None
-                    proc.join(5)
-                    if outcome is None:
-                        outcome = Outcome(key, "failed", f"worker died (exit code {proc.exitcode})", None, time.perf_counter() - start)
-                elif not proc.is_alive():
-                    outcome = Outcome(key, "failed", f"worker died (exit code {proc.exitcode}; a crash in the engine?)", None,
-                                      time.perf_counter() - start)
-                elif timeout is not None and time.perf_counter() - start > timeout:
-                    proc.terminate()
-                    proc.join(5)
-                    outcome = Outcome(key, "timeout", f"stopped after the {timeout:g} s timeout", None, time.perf_counter() - start)
-                if outcome is not None:
-                    recv.close()
+            mp.connection.wait([h for _, child in running.values() for h in child.handles], timeout=0.2)
+            for key, (run, child) in list(running.items()):
+                result = child.poll()
+                if result is not None:
                     del running[key]
-                    out[key] = outcome
-                    hook("done", run, {"outcome": outcome})
+                    done(run, result)
     finally:
-        for proc, recv, _, _ in running.values():
-            proc.terminate()
-            proc.join(5)
-        queue.close()
+        for _, child in running.values():
+            child.kill()
     return out
 
 
@@ -398,7 +321,7 @@ def run_comparison(comp: Comparison, jobs: int | None = None, timeout: float | N
     for key in tol_overrides:
         if key != "*" and key not in registry.names():
             raise BearingError(f"tolerances.{key}: no model or engine of that name; known: {', '.join(registry.names())}")
-    ref_sim = registry.get(comp.reference)
+    registry.get(comp.reference)  # a reference that cannot run is a one-line error now, not a failed row per pair
 
     runs: dict[str, Run] = {}
     pairs: list[PairResult] = []

@@ -678,11 +678,11 @@ def derive_tolerances(case: Case, ref: Signals, kind: str = "engine",
             "Eq. 8, is set by the slow motion and moves with the swing time, dt")),
         "rolling_time_total_error": ((dt_event + dt_swing) * math.sqrt(n_ends), (
             f"(dt_e + dt) sqrt(n) over the reference's n = {n_ends} swing ends: independent per-swing-end errors within "
-            f"dt_e + dt; a systematic bias of more than (dt_e + dt) / sqrt(n) per swing end fails")),
+            "dt_e + dt; a systematic bias of more than (dt_e + dt) / sqrt(n) per swing end fails")),
         "normal_force_range_error": (2 * m * g * share * math.sin(A0) * dA, (
-            f"the change of the load at the bottom of the first swing, m g (1 + 2 (m L^2 / (m L^2 + J)) (1 - cos A0)), "
-            f"that dA causes: 2 m g (m L^2 / (m L^2 + J)) sin(A0) dA (a reference released dA higher or lower "
-            f"differs by 0.98 x this in the paper case)")),
+            "the change of the load at the bottom of the first swing, m g (1 + 2 (m L^2 / (m L^2 + J)) (1 - cos A0)), "
+            "that dA causes: 2 m g (m L^2 / (m L^2 + J)) sin(A0) dA (a reference released dA higher or lower "
+            "differs by 0.98 x this in the paper case)")),
         "energy_dissipated_error": (m * g * L * math.sin(A0) * dA, (
             "the potential energy of dA at the release angle, m g L sin(A0) dA: the energy an amplitude error at "
             "the tolerance amounts to at the largest swing")),

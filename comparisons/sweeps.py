@@ -143,9 +143,9 @@ def run_task(task: SweepTask, out_dir: str | None = None) -> dict[str, Any]:
     """Run one task and return its row (never raises for a failed run: the row says why).
 
     In a process that may have children, the run is isolated (`run_isolated`, with the
-    task's timeout); in a daemonic worker (Dask's) it runs in the worker itself.
+    task's timeout); in a daemonic worker (Dask's) it runs in the worker itself (`run_here`).
     """
-    from .isolation import RunFailure, run_isolated
+    from .isolation import RunFailure, run_here, run_isolated
     from .units import load_case
 
     wall0 = time.perf_counter()
@@ -154,14 +154,12 @@ def run_task(task: SweepTask, out_dir: str | None = None) -> dict[str, Any]:
         case = load_case(task.case, **dict(task.overrides))
         options = dict(task.options)
         if mp.current_process().daemon:
-            from . import registry
-
-            out = registry.get(task.model).simulate(case, t_end=task.t_end, **options)
+            out = run_here(task.model, case, task.t_end, timeout=task.timeout, **options)
         else:
             _warm_up(task.model, case)
             out = run_isolated(task.model, case, task.t_end, timeout=task.timeout, **options)
-    except (BearingError, ValueError, RuntimeError) as exc:
-        out = RunFailure(task.model, "exception", str(exc).splitlines()[0], time.perf_counter() - wall0)
+    except BearingError as exc:  # the task's case
+        out = RunFailure(task.model, "bad-input", str(exc).splitlines()[0], time.perf_counter() - wall0)
     if isinstance(out, RunFailure):
         row.update({k: None for k in METRIC_COLUMNS}, status="failed", error=f"{out.kind}: {out.message}")
     else:

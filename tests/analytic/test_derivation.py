@@ -267,7 +267,7 @@ def test_viscous_power_law_matches_derivation():
         p = viscous.params(case)
         c = viscous.power_law_torque(q, qd, p)
         e = D.viscous_torque(q, qd, dp, dps=50)
-        m, L, g, kk = case.mass, case.arm_length, case.gravity, case.viscous_exponent
+        L, g, kk = case.arm_length, case.gravity, case.viscous_exponent
         cond_N = (L * qd * qd + g * abs(math.cos(q))) / (L * qd * qd + g * math.cos(q))  # N's own cancellation
         S = abs(float(e)) * (1 + (1 - kk) * cond_N) + 1e-300
         err = _scaled(c, e, S)

@@ -100,7 +100,7 @@ def main() -> None:
         t0 = time.perf_counter()
         y_end, n_ev, n_rhs = scipy_coulomb(CASE, 15.0, 1e-10)
         wall = time.perf_counter() - t0
-        ref = tr_ref = coulomb.simulate(CASE, t_end=15.0, rtol=1e-10, sample_dt=None)
+        ref = coulomb.simulate(CASE, t_end=15.0, rtol=1e-10, sample_dt=None)
         print(f"| coulomb via solve_ivp(DOP853) + Python events | 15 s | rtol 1e-10 | {wall:.1f} s | (baseline) | - | {n_rhs} | {n_ev} |")
         print(f"\nFinal q2 of the two Coulomb implementations differ by {abs(y_end[1] - ref.q2[-1]):.2e} rad.")
     print("\nDahl (Eq. 12) stiffness check: right-hand-side calls for 15 s at rtol 1e-10, scipy solvers (Python callbacks):")

@@ -1,12 +1,15 @@
 """Engine faults stay in their row: exceptions, crashes and hangs in a child process."""
 
+import dataclasses
 import os
 
+import numpy as np
 import pytest
 
+import engines
 from analytic.trajectory import Trajectory
 from comparisons import load_case, registry
-from comparisons.isolation import RunFailure, run_isolated
+from comparisons.isolation import RunFailure, incomplete, run_here, run_isolated
 
 
 def test_result_comes_back_whole():
@@ -40,3 +43,38 @@ def test_engine_blow_up_is_one_row():
     out = run_isolated("pymunk-tangent", load_case("paper"), 0.5, timeout=60, dt=0.01, sample_dt=0.01)
     assert isinstance(out, RunFailure) and out.kind == "exception"
     assert "step" in out.message and "\n" not in out.message
+
+
+def test_in_process_runs_contain_their_failures_too(monkeypatch):
+    case = load_case("paper")
+    out = run_here("viscous", case, -1.0)
+    assert isinstance(out, RunFailure) and out.kind == "bad-input" and "t_end" in out.message
+    out = run_here("coulomb", case, 3.0, max_events=3)
+    assert out.kind == "exception" and "max_events" in out.message
+    monkeypatch.setitem(engines.ENGINES, "fake-missing", "bc_not_there:Engine")
+    monkeypatch.setitem(engines.REQUIRES, "fake-missing", ("bc_no_such_package", "pip install bc-no-such-package"))
+    out = run_here("fake-missing", case, 1.0)
+    assert out.kind == "unavailable" and "pip install bc-no-such-package" in out.message
+
+
+def test_in_process_timeout_is_checked_at_each_progress_report():
+    # the reference reports progress at the end of every mode (about 9 per simulated second in
+    # the first 15 s, hundreds later): a 60 s run takes ~2 s, ten times the 0.2 s limit
+    seen = []
+    out = run_here("coulomb", load_case("paper"), 60.0, progress=lambda t, te: seen.append(t), timeout=0.2, sample_dt=None)
+    assert isinstance(out, RunFailure) and out.kind == "timeout" and out.wall_time < 5
+    assert seen and all(0 < t < 60.0 for t in seen)
+
+
+def test_progress_comes_through_the_pipe():
+    seen = []
+    tr = run_isolated("coulomb", load_case("paper"), 2.0, progress=lambda t, te: seen.append((t, te)))
+    assert isinstance(tr, Trajectory) and seen and seen == sorted(seen) and all(te == 2.0 for _, te in seen)
+
+
+def test_incomplete_names_nan_and_early_stops():
+    tr = run_here("viscous", load_case("paper"), 0.2)
+    assert incomplete(tr, 0.2) is None
+    assert incomplete(tr, 0.3)[0] == "stopped"
+    bad = dataclasses.replace(tr, q2=np.where(tr.t < tr.t[5], tr.q2, np.nan))
+    assert incomplete(bad, 0.2) == ("nan", f"non-finite q2 from t = {tr.t[5]:.6g} s")
