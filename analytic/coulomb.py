@@ -25,6 +25,11 @@ Switches are located as events on the dense output of a compiled DOP853
 * transition -> sliding when |slip| reaches eps2 (``slip_reached_eps_slip``).
 * contact lost when N falls to zero (``normal_force_zero``): the run stops with
   status 1 and says so, instead of integrating through it.
+* Painlevé's paradox (sliding and transition): where friction drives the coefficient of
+  q2'' (`sliding_denominator`) to within `PAINLEVE_MARGIN` of zero, Coulomb's law has no
+  consistent rigid-body solution; the run stops with status 2 and says so (an initial
+  state already there is a `SimulationError`).  Not reached by the paper's case (the
+  coefficient stays above 0.79 of its frictionless value for any q2 - q1).
 
 The run starts in the mode its initial state implies: |slip| > eps1 starts sliding;
 otherwise (the paper's case: at rest) the stick test decides between rolling and
@@ -67,6 +72,24 @@ def params(case: Case) -> np.ndarray:
     )
 
 
+#: The run stops (status 2) where the sliding equations come within this fraction of their
+#: Painlevé singularity (`sliding_denominator`).
+PAINLEVE_MARGIN = 1e-3
+
+
+@njit(cache=True)
+def sliding_denominator(sd, cd, k, p):
+    """m L^2 sin^2 d + k m L sin d (L cos d - r) + J (d = q2 - q1, k = friction_dir mu_k): the
+    coefficient of q2'' in Eqs. 2-4 once N is eliminated, J + m L^2 sin^2 d without friction.
+
+    Where friction drives it to zero the sliding equations have no consistent solution (N
+    unbounded or of the wrong sign: Painlevé's paradox), which a large mu_k, a light J and a
+    wide clearance allow (mu_k above 0.3 for a 14 in arm with J = 0.125 lbf in s^2).
+    """
+    m, J, r, L = p[0], p[1], p[2], p[4]
+    return m * L * L * sd * sd + k * m * L * sd * (L * cd - r) + J
+
+
 @njit(cache=True)
 def sliding_accel(q1, q2, q1d, q2d, friction_dir, p):
     """(q1'', q2'', N) of Eqs. 2-4, with friction F = friction_dir * mu_k * N along a2.
@@ -75,7 +98,7 @@ def sliding_accel(q1, q2, q1d, q2d, friction_dir, p):
     friction force at the end of rolling.  Eq. 4 holds q2'', so N is eliminated first;
     dividing by R - r is avoided until the last step.
     """
-    m, J, r, R, L, g, muk = p[0], p[1], p[2], p[3], p[4], p[5], p[6]
+    m, r, R, L, g, muk = p[0], p[2], p[3], p[4], p[5], p[6]
     c = R - r
     d = q2 - q1
     cd = math.cos(d)
@@ -84,7 +107,7 @@ def sliding_accel(q1, q2, q1d, q2d, friction_dir, p):
     b1 = m * L * q2d * q2d * sd - m * g * math.sin(q1)  # Eq. 2 without the inertia terms
     b2 = -m * L * c * q1d * q1d * sd - m * g * L * math.sin(q2)  # Eq. 3, corrected g sin q2
     b3 = m * (c * q1d * q1d + L * q2d * q2d * cd + g * math.cos(q1))  # Eq. 4 without q2''
-    den = m * L * L * sd * sd + k * m * L * sd * (L * cd - r) + J
+    den = sliding_denominator(sd, cd, k, p)
     q2dd = (b2 + k * r * b3 - L * cd * (b1 + k * b3)) / den
     q1dd = (b1 + k * b3 - m * L * (cd - k * sd) * q2dd) / (m * c)
     N = b3 + m * L * sd * q2dd
@@ -127,13 +150,15 @@ def rhs(t, y, p, dy):
 
 @njit(cache=True)
 def events(t, y, p, g):
-    """g[0]: mode exit; g[1]: normal force (contact lost at 0); g[2]: slip reversed in transition."""
+    """g[0]: mode exit; g[1]: normal force (contact lost at 0); g[2]: slip reversed in transition;
+    g[3]: the sliding equations' distance from their Painlevé singularity, relative, less the margin."""
     q1, q2, q1d, q2d = y[0], y[1], y[2], y[3]
     slip = (p[_R_B] - p[_R_J]) * q1d + p[_R_J] * q2d
     if p[_MODE] == ROLLING:
         q2dd, N, F = rolling_accel(q1, q2, q2d, p)
         g[0] = p[_MUS] * N - abs(F)  # stick_limit_reached (falling)
         g[2] = 1.0
+        g[3] = 1.0
     else:
         q1dd, q2dd, N = sliding_accel(q1, q2, q1d, q2d, p[_FDIR], p)
         s = -p[_FDIR]  # slip direction that this friction opposes
@@ -143,13 +168,22 @@ def events(t, y, p, g):
         else:
             g[0] = s * slip - p[_EPS2]  # slip_reached_eps_slip (rising)
             g[2] = s * slip + p[_EPS1]  # slip went the other way (falling)
+        g[3] = painleve_ratio(q1, q2, p[_FDIR], p) - PAINLEVE_MARGIN  # falling
     g[1] = N
 
 
+@njit(cache=True)
+def painleve_ratio(q1, q2, friction_dir, p):
+    """`sliding_denominator` over its frictionless value: 1 without friction, 0 at the singularity."""
+    d = q2 - q1
+    sd, cd = math.sin(d), math.cos(d)
+    return sliding_denominator(sd, cd, friction_dir * p[_MUK], p) / (p[_J] + p[_M] * p[_L] * p[_L] * sd * sd)
+
+
 _DIRECTIONS = {
-    SLIDING: np.array([-1.0, -1.0, 0.0]),
-    ROLLING: np.array([-1.0, -1.0, 0.0]),
-    TRANSITION: np.array([1.0, -1.0, -1.0]),
+    SLIDING: np.array([-1.0, -1.0, 0.0, -1.0]),
+    ROLLING: np.array([-1.0, -1.0, 0.0, 0.0]),
+    TRANSITION: np.array([1.0, -1.0, -1.0, -1.0]),
 }
 
 
@@ -167,6 +201,13 @@ def _outputs(y, modes, fdirs, p, N_out, slip_out, torque_out):
         N_out[i] = N
         torque_out[i] = p[_R_J] * F
         slip_out[i] = c * q1d + p[_R_J] * q2d
+
+
+def _painleve_text(case: Case, y: np.ndarray, fdir: float, p: np.ndarray) -> str:
+    ratio = painleve_ratio(y[0], y[1], fdir, p)
+    return (f"the sliding equations are singular (Painleve's paradox: friction leaves {ratio:.2g} of the inertia "
+            f"J + m L^2 sin^2(q2 - q1) at q2 - q1 = {math.degrees(y[1] - y[0]):.3g} deg; mu_kinetic = {case.mu_kinetic:g} "
+            "is too large for this pendulum's m, L, J and r)")
 
 
 def mechanical_energy(case: Case, q1, q2, q1d, q2d):
@@ -261,8 +302,10 @@ def simulate(
         projection_loss += _project_to_rolling(case, y) if slip0 else 0.0
         mode, fdir = enter_contact(0.0, y)
     p[_MODE], p[_FDIR] = mode, fdir
-    g_start = np.empty(3)
+    g_start = np.empty(4)
     events(0.0, y, p, g_start)
+    if g_start[3] <= 0:
+        raise SimulationError(f"coulomb: {_painleve_text(case, y, fdir, p)} at the initial state")
     if g_start[1] <= 0:
         raise SimulationError(f"coulomb: no contact at the initial state (N = {g_start[1]:.4g} N <= 0)")
     gi = si = 0
@@ -308,6 +351,10 @@ def simulate(
         if which == 1:
             log.append({"t": t, "kind": "contact_lost"})
             status, message = 1, f"contact lost (N = 0) at t = {t:.9g} s"
+            break
+        if which == 3:
+            log.append({"t": t, "kind": "painleve"})
+            status, message = 2, f"{_painleve_text(case, y, fdir, p)} at t = {t:.9g} s"
             break
         if mode == SLIDING or (mode == TRANSITION and which == 2):
             removed = _project_to_rolling(case, y) if eps1 > 0 else 0.0

@@ -19,6 +19,7 @@ from typing import Any, Mapping
 
 from analytic.case import DIMENSIONS, Case
 from analytic.errors import CaseError
+from engines.base import SETTING_UNITS
 
 CASES_DIR = Path(__file__).parent / "cases"
 _META_KEYS = ("name", "source")
@@ -52,7 +53,8 @@ def to_si(key: str, value: Any, dimension: str | None, unit: str | None) -> floa
         try:
             quantity = ureg.Quantity(value.strip())
         except Exception as exc:  # pint raises several types for bad strings
-            raise CaseError(key, f"cannot read {value!r} as a quantity ({type(exc).__name__}); write e.g. \"1.5 {_example_unit(unit)}\"") from None
+            example = f"1.5 {_example_unit(unit)}" if unit else "2e-4 s"
+            raise CaseError(key, f"cannot read {value!r} as a quantity ({type(exc).__name__}); write e.g. \"{example}\"") from None
     else:
         raise CaseError(key, f"expected a number or a quantity string, got {type(value).__name__}")
     if not isinstance(quantity, ureg.Quantity):
@@ -60,7 +62,8 @@ def to_si(key: str, value: Any, dimension: str | None, unit: str | None) -> floa
     if dimension is not None:
         expected = ureg.Quantity(1, unit)
         if quantity.dimensionality != expected.dimensionality:
-            raise CaseError(key, f"{value!r} has dimension {quantity.dimensionality}, expected {expected.dimensionality} (e.g. {_example_unit(unit)})")
+            example = f"e.g. {_example_unit(unit)}" if unit else "a pure number"
+            raise CaseError(key, f"{value!r} has dimension {quantity.dimensionality}, expected {expected.dimensionality} ({example})")
         magnitude = quantity.to(unit).magnitude
     else:
         magnitude = quantity.to_base_units().magnitude
@@ -71,6 +74,18 @@ def to_si(key: str, value: Any, dimension: str | None, unit: str | None) -> floa
     if not math.isfinite(magnitude):
         raise CaseError(key, f"must be finite, got {value!r}")
     return magnitude
+
+
+def engine_setting(key: str, value: Any) -> Any:
+    """An engine setting (`key` = ``engines.<engine>.<setting>``): a quantity to SI in the unit
+    `engines.base.SETTING_UNITS` gives, a plain number as SI; booleans and words (``true``,
+    ``bristle``) as given, for the engine to check against the type of its default."""
+    if isinstance(value, bool) or isinstance(value, (int, float)):
+        return value
+    if isinstance(value, str) and value.strip().isidentifier():
+        return value.strip()
+    unit = SETTING_UNITS.get(key.rsplit(".", 1)[-1])
+    return to_si(key, value, unit, unit)
 
 
 def _example_unit(unit: str | None) -> str:
@@ -117,10 +132,7 @@ def build_case(flat: Mapping[str, Any], engines: Mapping[str, Mapping[str, Any]]
     if missing:
         raise CaseError(missing[0], f"missing (a case needs all of: {', '.join(DIMENSIONS)})")
     values = {key: to_si(key, flat[key], *DIMENSIONS[key]) for key in DIMENSIONS}
-    settings = {
-        engine: {k: (v if isinstance(v, bool) else to_si(f"engines.{engine}.{k}", v, None, None)) for k, v in table.items()}
-        for engine, table in engines.items()
-    }
+    settings = {engine: {k: engine_setting(f"engines.{engine}.{k}", v) for k, v in table.items()} for engine, table in engines.items()}
     try:
         return Case(**values, name=str(flat.get("name", name)), source=str(flat.get("source", "")), engines=settings)
     except CaseError as exc:

@@ -53,6 +53,15 @@ from analytic.trajectory import uniform_grid as sample_grid
 
 Progress = Callable[[float, float], None]  # (t_done, t_end)
 
+#: The SI unit of every numerical engine setting ("" for a pure number).  Settings are SI
+#: magnitudes; a case file or ``--set`` may give one in any unit of its dimension ("0.2 ms"),
+#: which `comparisons.units` converts and checks with this table.
+SETTING_UNITS = {
+    "dt": "s", "contact_stiffness": "N/m", "contact_damping": "N*s/m", "friction_zone": "m/s",
+    "bristle_stiffness": "N/m", "bristle_damping": "N*s/m", "collision_slop": "m", "stick_speed": "m/s",
+    "spectral_radius": "", "collision_bias": "", "iterations": "", "segments": "",
+}
+
 
 @dataclass(frozen=True)
 class Capabilities:
@@ -67,7 +76,8 @@ class Capabilities:
 def merge_settings(name: str, defaults: Mapping[str, Any], case: Case, overrides: Mapping[str, Any]) -> dict[str, Any]:
     """Defaults, then the case file's ``[engines.<name>]`` table, then keyword overrides.
 
-    Unknown keys and non-finite or non-positive numbers raise a one-line `CaseError`.
+    Unknown keys, values of another type than the default's, non-finite or non-positive
+    numbers and fractional counts raise a one-line `CaseError`; upper bounds are the engine's.
     """
     settings = dict(defaults)
     for source in (case.engines.get(name, {}), overrides):
@@ -82,11 +92,16 @@ def merge_settings(name: str, defaults: Mapping[str, Any], case: Case, overrides
                     raise CaseError(f"engines.{name}.{key}", f"expected true or false, got {value!r}")
             elif kind in (int, float):
                 try:
-                    value = kind(float(value)) if kind is float else int(value)
+                    number = float(value)
                 except (TypeError, ValueError):
                     raise CaseError(f"engines.{name}.{key}", f"expected a number, got {value!r}") from None
-                if not math.isfinite(value) or value <= 0:
+                if not math.isfinite(number) or number <= 0:
                     raise CaseError(f"engines.{name}.{key}", f"must be a positive finite number, got {value!r}")
+                if kind is int and not number.is_integer():
+                    raise CaseError(f"engines.{name}.{key}", f"must be a whole number, got {value!r}")
+                value = int(number) if kind is int else number
+            elif kind is str and not isinstance(value, str):
+                raise CaseError(f"engines.{name}.{key}", f"expected a word such as {defaults[key]!r}, got {value!r}")
             settings[key] = value
     return settings
 
@@ -124,9 +139,13 @@ class StepEngine:
         """The case with the simplifications this engine imposes (none by default)."""
         return case
 
-    def alignment_notes(self, case: Case) -> list[str]:
-        """Human-readable notes on what the engine cannot represent."""
+    def alignment_notes(self, case: Case, **overrides: Any) -> list[str]:
+        """Human-readable notes on what the engine cannot represent (with these settings)."""
         return []
+
+    def run_capabilities(self, settings: Mapping[str, Any]) -> Capabilities:
+        """What the engine represents with these settings (by default its `capabilities`)."""
+        return self.capabilities
 
     def _build(self, case: Case, settings: Mapping[str, Any]) -> tuple[float, ...]:  # pragma: no cover - abstract
         raise NotImplementedError
@@ -185,8 +204,8 @@ def engine_meta(engine: Any, case: Case, settings: Mapping[str, Any], wall: floa
         "case": case.to_dict(),
         "settings": dict(settings),
         "aligned_parameters": engine.aligned_parameters(case, settings),
-        "alignment": engine.alignment_notes(case),
-        "capabilities": vars(engine.capabilities) if hasattr(engine.capabilities, "__dict__") else {},
+        "alignment": engine.alignment_notes(case, **settings),
+        "capabilities": vars(engine.run_capabilities(settings)) if hasattr(engine, "run_capabilities") else vars(engine.capabilities),
         "versions": engine.versions(),
         "wall_time": wall,
         "t_end": t_end,

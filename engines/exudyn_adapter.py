@@ -63,7 +63,7 @@ _DT_UNIT = 1e-4  # the default dt divides the default sampling step, 1e-4 s
 #: ``sensorsWritePeriod``, ``displayGlobalTimers`` for ``show.globalTimers`` (found by feature, not by
 #: version string).
 _LEGACY_NAMES = "mass" not in vars(ei.ObjectRigidBody2D())
-AfterStep = Callable[[Any], None]
+AfterStep = Callable[[Any, float], None]  # (mbs, t) after every step
 Record = dict[str, list]  # per step, from a Python friction law: "stick" flags, "friction" force (N)
 
 
@@ -119,9 +119,10 @@ class _ExudynEngine:
           sqrt(k / m) / (2 pi) = 700 Hz for the paper case, is resolved by the step;
         * ``contact_damping`` = critical, 2 sqrt(k m), with the journal's effective mass along the
           normal, m with the arm along the normal (mid swing; 0.73 m at the 45 deg release);
-          the stick-slip switches excite the normal vibration: at 0.1 of critical the normal
-          force touches zero, at 0.5 it dips to 6.3 N, at 1 to 7.4 N (the reference's least
-          is 8.0 N);
+          it decides how the start-up transient rings (the journal starts at the reference's
+          N(0) = 8.0 N, not exactly the engine's): within 4 ms of the release N dips to 7.4 N at
+          critical damping, 6.3 N at 0.5 and touches zero at 0.1 of critical; from 20 ms on the
+          least N is 29.9-30.1 N at all three (the stick-slip switches do not excite it);
         * ``friction_zone`` v_reg = eps_roll, the paper's eps1 (Eq. 5), the slip speed that counts
           as zero; it is also the rolling threshold of ``phase``;
         * ``dt``: the sliding journal's contact angle oscillates at
@@ -129,7 +130,8 @@ class _ExudynEngine:
           R - r with q2 free; 236 Hz for the paper case, 200-290 Hz measured over a swing); dt is
           the largest 1e-4 s / n not above 1 / (40 f1), 1e-4 s for the paper case.  Every step
           of the study (2.5e-5 ... 4e-4 s) meets the 0.1 deg amplitude target (0.0012 deg at
-          most), so the output sets the step: 1e-4 s is the fastest that samples at 10 kHz and
+          most), so the sampling sets the step: the sensors record per step and must sample at
+          10 kHz or faster (the q1 oscillation aliases otherwise): 1e-4 s is the fastest that does, and
           keeps the q1 frequency within 1 % of the reference's (1.3 % at 2e-4 s, 3.6 % at
           4e-4 s; tests/benchmarks/README.md);
         * ``spectral_radius`` of generalized-alpha: 0.9, Exudyn's default (light numerical damping;
@@ -149,8 +151,12 @@ class _ExudynEngine:
     def aligned_case(self, case: Case) -> Case:
         return case
 
-    def alignment_notes(self, case: Case) -> list[str]:
-        return []
+    def alignment_notes(self, case: Case, **overrides: Any) -> list[str]:
+        return [
+            "penalty contact with regularized Coulomb friction: below the slip speed friction_zone friction is "
+            "proportional to the slip, so a rolling contact creeps (|slip| < friction_zone), and eps_slip and the "
+            "transition phase have no counterpart; samples are rolling or sliding"
+        ]
 
     def _friction_coefficients(self, case: Case) -> tuple[float, float]:
         """(mu_s, mu_k) as the engine represents them."""
@@ -321,7 +327,7 @@ def _set_post_step(mbs: Any, hooks: list[AfterStep]) -> None:
     """Run `hooks` after every step (none: no Python in the solve loop)."""
     def post_step(mbs: Any, t: float) -> bool:
         for hook in hooks:
-            hook(mbs)
+            hook(mbs, t)
         return True
 
     if hooks:
@@ -334,8 +340,7 @@ def _progress_hook(progress: Progress | None, t_end: float) -> AfterStep | None:
         return None
     state = {"next": 0.0}
 
-    def hook(mbs: Any) -> None:
-        t = mbs.systemData.GetTime()
+    def hook(mbs: Any, t: float) -> None:
         if t >= state["next"]:
             state["next"] += t_end / 100.0
             progress(float(t), float(t_end))
@@ -354,10 +359,13 @@ class ExudynHollowSphere(_ExudynEngine):
         """One friction coefficient: the reference runs with mu_s = mu_k too."""
         return case.with_values(mu_static=case.mu_kinetic)
 
-    def alignment_notes(self, case: Case) -> list[str]:
+    def alignment_notes(self, case: Case, **overrides: Any) -> list[str]:
         if case.mu_static == case.mu_kinetic:
-            return []
-        return [f"ObjectContactSphereSphere has one friction coefficient (dynamicFriction): mu_s = mu_k = {case.mu_kinetic:g} (case: mu_s = {case.mu_static:g})"]
+            return super().alignment_notes(case)
+        return super().alignment_notes(case) + [
+            f"ObjectContactSphereSphere has one friction coefficient (dynamicFriction): mu_s = mu_k = {case.mu_kinetic:g} "
+            f"(case: mu_s = {case.mu_static:g})"
+        ]
 
 
 class ExudynStiction(_ExudynEngine):
@@ -392,6 +400,17 @@ class ExudynStiction(_ExudynEngine):
             p.update(dynamicFriction=0.0, bristle_stiffness=float(s["bristle_stiffness"]), bristle_damping=float(s["bristle_damping"]))
         return p
 
+    def alignment_notes(self, case: Case, **overrides: Any) -> list[str]:
+        if merge_settings(self.name, self.default_settings(case), case, overrides)["friction_model"] == "bristle":
+            return [
+                "bristle check: a stick spring on the integrated slip (Eq. 5) holds the contact up to mu_s N, then it "
+                "slides at mu_k N until the slip reverses; no regularization zone, no transition phase"
+            ]
+        return super().alignment_notes(case) + [
+            "mu_s / mu_k switch: dynamicFriction is set after each step from that step's slip, so mu_s acts from one "
+            "step after |slip| falls below friction_zone and mu_k from one step after it rises above"
+        ]
+
     def _friction_law(self, mbs: Any, ids: dict[str, Any], case: Case, p: Mapping[str, float], settings: Mapping[str, Any]) -> tuple[AfterStep | None, Record | None]:
         model = settings["friction_model"]
         if model == "bristle":
@@ -400,7 +419,7 @@ class ExudynStiction(_ExudynEngine):
             raise CaseError(f"engines.{self.name}.friction_model", f"expected 'switch' or 'bristle', got {model!r}")
         contact, zone, state = ids["contact"], p["frictionProportionalZone"], {"mu": p["dynamicFriction"]}
 
-        def switch(mbs: Any) -> None:
+        def switch(mbs: Any, t: float) -> None:
             # data[1] of the contact: |tangential velocity| at C at the end of the step
             mu = p["mu_static"] if mbs.systemData.GetDataCoordinates()[1] < zone else p["mu_kinetic"]
             if mu != state["mu"]:
@@ -439,7 +458,7 @@ def _bristle(mbs: Any, ids: dict[str, Any], case: Case, p: Mapping[str, float]) 
         f = friction(*nss)
         return [-f * c1, -f * s1, 0.0, 0.0, 0.0, -r * f]  # a spring-damper returns the negated load on marker 1
 
-    def decide(mbs: Any) -> None:
+    def decide(mbs: Any, t: float) -> None:
         q, v = mbs.systemData.GetODE2Coordinates(), mbs.systemData.GetODE2Coordinates_t()
         _, _, normal, s, sdot = kinematics(*_journal(case, q, v), q[2], v[2])
         record["friction"].append(friction(normal, s, sdot))

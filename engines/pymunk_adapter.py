@@ -31,7 +31,9 @@ The mapping of the case onto pymunk, written down once:
 
 from __future__ import annotations
 
+import dataclasses
 import math
+import platform
 from array import array
 from typing import Any, Mapping
 
@@ -52,11 +54,17 @@ _SAMPLE_DT = 1e-4
 _SPACE_COPY_KEEPS_CONTACTS = int(pymunk.version.split(".")[0]) >= 7
 
 
+#: Upper bounds of the counts: Chipmunk keeps `iterations` in a C int, and 3 to 30 give the same
+#: amplitudes; a step costs in proportion to `segments` (~5 s per simulated 10 s at 1024).
+_MAX_ITERATIONS, _MAX_SEGMENTS = 1000, 10_000
+
+
 class _JournalInBore(StepEngine):
     """The space, the journal and the read-out; subclasses add the bore (`_add_bore`)."""
 
     def versions(self) -> dict[str, str]:
-        return {"pymunk": pymunk.version, "chipmunk": pymunk.chipmunk_version}
+        return {"pymunk": pymunk.version, "chipmunk": pymunk.chipmunk_version, "numpy": np.__version__,
+                "python": platform.python_version()}
 
     def default_settings(self, case: Case) -> dict[str, Any]:
         """Numerical settings derived from the case (study: tests/benchmarks/README.md, "pymunk").
@@ -65,7 +73,7 @@ class _JournalInBore(StepEngine):
           T1 = 2 pi sqrt((R-r) J / ((m L^2 + J) g)) is the period of the contact-angle
           chatter (4.3 ms in the paper case; omega1 dt = 0.15).  Chipmunk's symplectic Euler
           is first order: the swing-end amplitudes are off by 0.037 deg (tangent) and
-          0.052 deg (ring) after 10 s at 1e-4 s, by 0.077 / 0.108 deg at 2e-4 s.
+          0.052 deg (ring) after 10 s at 1e-4 s, by 0.077 / 0.114 deg at 2e-4 s.
         * ``iterations``: Chipmunk's 10; 3 to 30 give the same amplitudes to 1e-6 deg.
         * ``collision_slop``: the overlap Chipmunk leaves alone, 1e-3 of the clearance (its
           default, 0.1 m here, is 2000 clearances); 1e-4 to 1e-2 give the same amplitudes.
@@ -98,6 +106,8 @@ class _JournalInBore(StepEngine):
             raise CaseError(f"engines.{self.name}.collision_bias", f"the overlap left after 1 s must lie in (0, 1), got {settings['collision_bias']:g}")
         if not settings["collision_slop"] < 0.1 * case.clearance:
             raise CaseError(f"engines.{self.name}.collision_slop", f"{settings['collision_slop']:g} m must be well below the clearance {case.clearance:g} m")
+        if settings["iterations"] > _MAX_ITERATIONS:
+            raise CaseError(f"engines.{self.name}.iterations", f"at most {_MAX_ITERATIONS} (3 to 30 give the same amplitudes), got {settings['iterations']}")
         return settings
 
     def aligned_parameters(self, case: Case, settings: Mapping[str, Any] | None = None) -> dict[str, float]:
@@ -135,7 +145,8 @@ class _JournalInBore(StepEngine):
 
     def simulate(self, case: Case, t_end: float = 15.0, sample_dt: float = 1e-4, progress: Progress | None = None, **overrides: Any) -> Trajectory:
         """`StepEngine.simulate`, plus ``meta["contact"]``: the extremes of |OO'| - (R - r)
-        over the samples (m) and the number of samples without contact."""
+        over the samples (m) and the number of samples without contact, and ``meta["stick_threshold"]``
+        (m/s), the rolling threshold on |slip|."""
         self.settings(case, **overrides)  # one-line errors before anything is built
         try:
             tr = super().simulate(case, t_end, sample_dt, progress, **overrides)
@@ -149,7 +160,7 @@ class _JournalInBore(StepEngine):
             "clearance": case.clearance,
             "samples_without_contact": self._no_contact,
         }
-        return tr.with_meta(alignment=self.alignment_notes(case, **overrides), contact=contact)
+        return tr.with_meta(contact=contact, stick_threshold=tr.meta["settings"]["stick_speed"])
 
     # Stepping --------------------------------------------------------------------------
     # A record, read once per step: O' = (x, y), the velocity of B*, the angular velocity and
@@ -277,7 +288,7 @@ class PymunkRing(_JournalInBore):
 
     def default_settings(self, case: Case) -> dict[str, Any]:
         """The common settings, plus ``segments``: the fewest sides whose sagitta
-        R (1 - cos(pi/N)) is at most half the clearance (71 in the paper case).
+        R (1 - cos(pi/N)) is at most half the clearance (71 in the paper case), and at least 8.
 
         With the sides tangent to the bore, the journal centre runs on an N-gon only
         (R-r)(1/cos(pi/N) - 1) off its circle (0.1 % of the clearance at N = 64): the
@@ -285,13 +296,13 @@ class PymunkRing(_JournalInBore):
         last the dt error).  Every side is a broad-phase candidate (the journal's box
         spans the bore), so a step costs in proportion to N.
         """
-        n = math.ceil(math.pi / math.acos(1 - 0.5 * case.clearance / case.bearing_radius))
+        n = max(8, math.ceil(math.pi / math.acos(1 - 0.5 * case.clearance / case.bearing_radius)))
         return {**super().default_settings(case), "segments": n}
 
     def settings(self, case: Case, **overrides: Any) -> dict[str, Any]:
         settings = super().settings(case, **overrides)
-        if settings["segments"] < 8:
-            raise CaseError(f"engines.{self.name}.segments", f"a bore needs at least 8 segments, got {settings['segments']}")
+        if not 8 <= settings["segments"] <= _MAX_SEGMENTS:
+            raise CaseError(f"engines.{self.name}.segments", f"a bore needs 8 to {_MAX_SEGMENTS} segments, got {settings['segments']}")
         return settings
 
     def aligned_parameters(self, case: Case, settings: Mapping[str, Any] | None = None) -> dict[str, float]:
@@ -348,6 +359,10 @@ class PymunkTangent(_JournalInBore):
     def aligned_case(self, case: Case, **overrides: Any) -> Case:
         """The case itself with the switch on, else mu_static = mu_kinetic."""
         return case if self.settings(case, **overrides)["static_kinetic_switch"] else super().aligned_case(case)
+
+    def run_capabilities(self, settings: Mapping[str, Any]) -> Capabilities:
+        """With the switch on, both coefficients are represented."""
+        return dataclasses.replace(self.capabilities, static_and_kinetic_friction=bool(settings["static_kinetic_switch"]))
 
     def aligned_parameters(self, case: Case, settings: Mapping[str, Any] | None = None) -> dict[str, float]:
         settings = self.settings(case) if settings is None else settings

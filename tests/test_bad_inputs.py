@@ -63,6 +63,12 @@ CLI = [
     (["simulate", "exudyn", "--set", "exudyn.bogus=1"], "engines.exudyn.bogus"),       # unknown engine setting
     (["simulate", "exudyn", "--set", "exudyn.dt=-1e-4"], "engines.exudyn.dt"),
     (["simulate", "pymunk-tangent", "--set", "pymunk-tangent.dt=3e-5"], "whole multiple"),
+    (["simulate", "pymunk-tangent", "--set", "pymunk-tangent.dt=0.1 mm"], "engines.pymunk-tangent.dt: '0.1 mm' has dimension"),
+    (["simulate", "pymunk-ring", "--set", "pymunk-ring.segments=8.7"], "must be a whole number"),
+    (["simulate", "pymunk-ring", "--set", "pymunk-ring.segments=1e8"], "engines.pymunk-ring.segments"),
+    (["simulate", "pymunk-tangent", "--set", "pymunk-tangent.iterations=1e12"], "engines.pymunk-tangent.iterations"),
+    (["simulate", "pymunk-tangent", "--set", "pymunk-tangent.static_kinetic_switch=yes"], "expected true or false"),
+    (["simulate", "exudyn-stiction", "--set", "exudyn-stiction.friction_model=stribeck"], "engines.exudyn-stiction.friction_model"),
     (["report", "--models", "coulomb,nosuch", "-o", "{out}"], "unknown model 'nosuch'"),
     (["report", "--t-end", "0", "-o", "{out}"], "t-end"),
     (["sweep", "--models", "coulomb", "--param", "bearing_radius", "-o", "{out}"], "--param"),

@@ -2,7 +2,10 @@
 
 import pytest
 
+from analytic.case import PAPER_SI, Case
 from comparisons import contract, registry
+from engines import ENGINES
+from engines.base import SETTING_UNITS
 
 #: Short, coarse runs: the contract checks the interface and basic physics, not accuracy.
 CONTRACT_SETTINGS = {name: {"t_end": 0.3} for name in registry.names()}
@@ -26,3 +29,13 @@ def _cases():
 @pytest.mark.parametrize(("name", "check"), list(_cases()))
 def test_contract(name, check):
     check(registry.get(name), CONTRACT_SETTINGS[name])
+
+
+@pytest.mark.parametrize("name", list(ENGINES))
+def test_every_numerical_engine_setting_has_a_unit(name):
+    # comparisons.units converts "0.2 ms" and checks its dimension with this table
+    if registry.unavailable_reason(name):
+        pytest.skip(registry.unavailable_reason(name))
+    defaults = registry.get(name).default_settings(Case(**PAPER_SI, name="paper"))
+    numeric = {k for k, v in defaults.items() if isinstance(v, (int, float)) and not isinstance(v, bool)}
+    assert numeric <= set(SETTING_UNITS), numeric - set(SETTING_UNITS)

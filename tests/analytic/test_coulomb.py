@@ -135,6 +135,29 @@ def test_contact_loss_is_reported_not_integrated_through(paper):
         coulomb.simulate(paper.with_values(q2_initial=np.radians(170.0), q1_initial=np.radians(170.0)), t_end=1.0)
 
 
+def test_painleve_paradox_is_reported_not_integrated_through(paper):
+    # mu_k = 0.375 with a light J: the sliding equations are singular where
+    # J + m L^2 sin^2 d - mu_k m L |sin d (L cos d - r)| = 0 (EQUATIONS.md, choice 7).  Both
+    # cases were found by the property test, which saw "no contact" (N = -1789 N) and a
+    # step-size failure before the reference checked for it.
+    IN, LBF = 0.0254, 4.4482216152605
+    rough = dict(bearing_radius=1.25 * IN, mu_kinetic=0.375, mu_static=0.375)
+    light = paper.with_values(arm_length=14 * IN, centroidal_inertia=0.125 * LBF * IN, **rough)
+    with pytest.raises(SimulationError, match="Painleve.*initial state"):  # singular at d = 6 deg
+        coulomb.simulate(light.with_values(q2_initial=np.radians(6.0), q2dot_initial=1.0), t_end=1.0)
+    heavy = paper.with_values(arm_length=20 * IN, weight=24 * LBF, centroidal_inertia=0.1 * LBF * IN, **rough)
+    tr = coulomb.simulate(heavy.with_values(q2_initial=np.radians(49.0), q2dot_initial=2.0), t_end=1.0)
+    assert tr.meta["status"] == 2 and "Painleve" in tr.meta["message"] and tr.meta["events"][-1]["kind"] == "painleve"
+    assert 0.02 < tr.t[-1] < 0.03 and np.all(np.isfinite(tr.q2)) and np.all(tr.normal_force > 0)
+    p = np.concatenate([coulomb.params(heavy), [0.0] * 4])
+    ratio = coulomb.painleve_ratio(tr.q1[-1], tr.q2[-1], -np.sign(tr.slip[-1]), p)
+    assert tr.phase[-1] == "sliding" and ratio == pytest.approx(coulomb.PAINLEVE_MARGIN, abs=1e-8)
+    # the paper's pendulum is far from it at every d, for either friction direction
+    d = np.linspace(-np.pi, np.pi, 3601)
+    p = np.concatenate([coulomb.params(paper), [0.0] * 4])
+    assert min(coulomb.painleve_ratio(0.0, x, s, p) for x in d for s in (-1.0, 1.0)) > 0.78  # 0.790 at its least
+
+
 def test_zeno_guard(paper):
     with pytest.raises(SimulationError, match="max_events"):
         coulomb.simulate(paper, t_end=3.0, max_events=5)

@@ -8,6 +8,7 @@ from hypothesis import strategies as st
 
 from analytic import coulomb, dahl, friction_circle, viscous
 from analytic.case import PAPER_SI, Case
+from analytic.errors import SimulationError
 
 IN, LBF = 0.0254, 4.4482216152605
 
@@ -39,7 +40,15 @@ SETTINGS = settings(max_examples=25, deadline=None, suppress_health_check=[Healt
 @SETTINGS
 @given(cases())
 def test_coulomb_is_finite_balanced_and_consistent(case):
-    tr = coulomb.simulate(case, t_end=1.0)
+    # A large mu_k with a light J can make the sliding equations singular (Painleve's paradox,
+    # coulomb.sliding_denominator): the run must say so, at the start or when it gets there.
+    try:
+        tr = coulomb.simulate(case, t_end=1.0)
+    except SimulationError as exc:
+        assert "Painleve" in str(exc) and "initial state" in str(exc), exc
+        ratio = initial_sliding_ratio(case)
+        assert ratio is None or ratio <= coulomb.PAINLEVE_MARGIN
+        return
     for name in ("q1", "q2", "q1dot", "q2dot", "normal_force", "slip", "friction_work"):
         assert np.all(np.isfinite(getattr(tr, name))), name
     E = coulomb.mechanical_energy(case, tr.q1, tr.q2, tr.q1dot, tr.q2dot)
@@ -54,8 +63,24 @@ def test_coulomb_is_finite_balanced_and_consistent(case):
     # contact never silently lost: N > 0 throughout, or the run says it stopped at N = 0
     if tr.meta["status"] == 0:
         assert np.all(tr.normal_force > 0)
-    else:
+    elif tr.meta["status"] == 1:
         assert "contact lost" in tr.meta["message"] and abs(tr.normal_force[-1]) < 1e-6 * case.weight
+    else:
+        assert tr.meta["status"] == 2 and "Painleve" in tr.meta["message"] and tr.phase[-1] != "rolling"
+        y = [tr.q1[-1], tr.q2[-1]]
+        fdir = -np.sign(tr.slip[-1]) if tr.phase[-1] == "sliding" else None
+        if fdir is not None:
+            p = np.concatenate([coulomb.params(case), [0.0] * 4])
+            assert abs(coulomb.painleve_ratio(*y, fdir, p) - coulomb.PAINLEVE_MARGIN) < 1e-6
+
+
+def initial_sliding_ratio(case):
+    """The initial state's Painleve ratio if it starts sliding, else None (the model picks the mode)."""
+    slip = case.clearance * case.q1dot_initial + case.journal_radius * case.q2dot_initial
+    if abs(slip) <= case.eps_roll:
+        return None
+    p = np.concatenate([coulomb.params(case), [0.0] * 4])
+    return coulomb.painleve_ratio(case.q1_initial, case.q2_initial, -np.sign(slip), p)
 
 
 @SETTINGS

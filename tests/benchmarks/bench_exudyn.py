@@ -76,7 +76,7 @@ def accuracy(job: tuple[str, str, dict]) -> dict:
     return {
         "study": study, "engine": engine.name, "overrides": overrides, "settings": tr.meta["settings"],
         "max_amplitude_error_deg": float(np.max(np.abs(err))), "last_amplitude_error_deg": float(err[-1]),
-        "half_swings": int(err.size), "sticking_half_swings": int(sticking_at_swing_ends(tr, STICK_WINDOW).sum()),
+        "half_swings": int(err.size), "sticking_half_swings": int(sticking_at_swing_ends(tr).sum()),
         "farthest_stick_from_swing_end_ms": 1e3 * max(nearest),
         "max_depth_over_clearance": float(tr.normal_force.max() / p["contactStiffness"] / CASE.clearance),
         "min_normal_force": float(tr.normal_force.min()),
@@ -95,16 +95,25 @@ def compare_sticks(a: list, b: list) -> dict:
     return {"swing_ends": n, "max_start_ms": float(np.max(d[:, 0])), "max_end_ms": float(np.max(d[:, 1]))}
 
 
+def _ignore(t: float, t_end: float) -> None:
+    pass
+
+
 def speed() -> list[dict]:
+    """Best of `repeat`, one run at a time; with a progress callback too, as the CLI runs them."""
     out = []
-    for engine, overrides, repeat in ((ExudynHollowSphere(), {}, 3), (ExudynStiction(), {}, 3), (ExudynStiction(), {"friction_model": "bristle"}, 1)):
+    runs = [(ExudynHollowSphere(), {}, 3, None), (ExudynHollowSphere(), {}, 3, _ignore),
+            (ExudynStiction(), {}, 3, None), (ExudynStiction(), {}, 3, _ignore),
+            (ExudynStiction(), {"friction_model": "bristle"}, 1, None)]
+    for engine, overrides, repeat, progress in runs:
         best_wall = best_cpu = math.inf
         for _ in range(repeat):
             w0, c0 = time.perf_counter(), time.process_time()
-            engine.simulate(CASE, T_END, **overrides)
+            engine.simulate(CASE, T_END, progress=progress, **overrides)
             best_wall = min(best_wall, time.perf_counter() - w0)
             best_cpu = min(best_cpu, time.process_time() - c0)
-        out.append({"engine": engine.name, "overrides": overrides, "wall_s": best_wall, "cpu_s": best_cpu, "load_avg_1min": os.getloadavg()[0]})
+        out.append({"engine": engine.name, "overrides": overrides, "progress": progress is not None, "wall_s": best_wall,
+                    "cpu_s": best_cpu, "load_avg_1min": os.getloadavg()[0]})
         print(json.dumps(out[-1]), flush=True)
     return out
 
@@ -147,9 +156,10 @@ def markdown(results: dict) -> str:
         sb = results["switch_vs_bristle"]
         lines += ["", f"switch vs bristle, {sb['swing_ends']} swing ends: stick start {sb['max_start_ms']:.1f} ms, stick end {sb['max_end_ms']:.1f} ms apart at most"]
     if "speed" in results:
-        lines += ["", "| engine | setting | wall (s) | CPU (s) | load (1 min) |", "|---|---|---|---|---|"]
+        lines += ["", "| engine | setting | progress callback | wall (s) | CPU (s) | load (1 min) |", "|---|---|---|---|---|---|"]
         for r in results["speed"]:
-            lines.append(f"| {r['engine']} | {r['overrides'] or 'defaults'} | {r['wall_s']:.2f} | {r['cpu_s']:.2f} | {r['load_avg_1min']:.1f} |")
+            lines.append(f"| {r['engine']} | {r['overrides'] or 'defaults'} | {'yes' if r.get('progress') else 'no'} | {r['wall_s']:.2f} "
+                         f"| {r['cpu_s']:.2f} | {r['load_avg_1min']:.1f} |")
     return "\n".join(lines)
 
 

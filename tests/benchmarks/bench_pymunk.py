@@ -79,7 +79,7 @@ def accuracy(job: tuple[str, str, dict]) -> dict:
     return {
         "study": study, "engine": engine.name, "overrides": overrides, "settings": tr.meta["settings"],
         "max_amplitude_error_deg": float(np.max(np.abs(err))), "last_amplitude_error_deg": float(err[-1]),
-        "half_swings": int(err.size), "sticking_half_swings": int(sticking_at_swing_ends(tr, 0.005).sum()),
+        "half_swings": int(err.size), "sticking_half_swings": int(sticking_at_swing_ends(tr).sum()),
         "slow_q1_error_deg": slow_q1_error(tr, ref),
         "chatter_rms_deg": chatter_rms(tr), "reference_chatter_rms_deg": chatter_rms(ref.resample(tr.t)),
         "rolling_ms": 1e3 * sample_dt * int(np.sum(tr.phase == "rolling")),
@@ -118,20 +118,27 @@ class _Null(StepEngine):
         return zero, zero, zero, zero, zero + 1.0, zero, zero.astype(bool)
 
 
+def _ignore(t: float, t_end: float) -> None:
+    pass
+
+
 def speed() -> list[dict]:
-    """Best of 3, one run at a time: the defaults at both samplings, the ring's cost in N."""
-    runs = [(e, {}, sdt) for e in (PymunkTangent(), PymunkRing(), _Null()) for sdt in (1e-4, 1e-3)]
-    runs += [(PymunkRing(), {"segments": n}, 1e-3) for n in (497, 1024)]
-    runs.append((PymunkTangent(), {"static_kinetic_switch": True}, 1e-4))
+    """Best of 3, one run at a time: the defaults at both samplings (and with a progress callback,
+    as the CLI runs them), the ring's cost in N, the switch."""
+    runs = [(e, {}, sdt, None) for e in (PymunkTangent(), PymunkRing(), _Null()) for sdt in (1e-4, 1e-3)]
+    runs += [(e, {}, 1e-4, _ignore) for e in (PymunkTangent(), PymunkRing())]
+    runs += [(PymunkRing(), {"segments": n}, 1e-3, None) for n in (497, 1024)]
+    runs.append((PymunkTangent(), {"static_kinetic_switch": True}, 1e-4, None))
     out = []
-    for engine, overrides, sample_dt in runs:
+    for engine, overrides, sample_dt, progress in runs:
         best_wall = best_cpu = math.inf
         for _ in range(3):
             w0, c0 = time.perf_counter(), time.process_time()
-            engine.simulate(CASE, T_END, sample_dt=sample_dt, **overrides)
+            engine.simulate(CASE, T_END, sample_dt=sample_dt, progress=progress, **overrides)
             best_wall = min(best_wall, time.perf_counter() - w0)
             best_cpu = min(best_cpu, time.process_time() - c0)
-        out.append({"engine": engine.name, "overrides": overrides, "sample_dt": sample_dt, "wall_s": best_wall, "cpu_s": best_cpu})
+        out.append({"engine": engine.name, "overrides": overrides, "sample_dt": sample_dt, "progress": progress is not None,
+                    "wall_s": best_wall, "cpu_s": best_cpu})
         print(json.dumps(out[-1]), flush=True)
     return out
 
@@ -169,10 +176,11 @@ def markdown(results: dict) -> str:
             f"| {r['max_depth_over_clearance']:.4f} / {r['min_depth_over_clearance']:.1e} | {r['samples_without_contact']} |"
         )
     if results.get("speed"):
-        lines += ["", "| engine | overrides | sample_dt (s) | wall (s) | CPU (s) |", "|---|---|---|---|---|"]
+        lines += ["", "| engine | overrides | sample_dt (s) | progress callback | wall (s) | CPU (s) |", "|---|---|---|---|---|---|"]
         for r in results["speed"]:
             ov = ", ".join(f"{k}={v}" for k, v in r["overrides"].items()) or "defaults"
-            lines.append(f"| {r['engine']} | {ov} | {r['sample_dt']:g} | {r['wall_s']:.2f} | {r['cpu_s']:.2f} |")
+            lines.append(f"| {r['engine']} | {ov} | {r['sample_dt']:g} | {'yes' if r.get('progress') else 'no'} "
+                         f"| {r['wall_s']:.2f} | {r['cpu_s']:.2f} |")
     return "\n".join(lines)
 
 

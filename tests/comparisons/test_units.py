@@ -7,6 +7,7 @@ import pytest
 from analytic.case import PAPER_SI, Case
 from analytic.errors import CaseError
 from comparisons import load_case
+from comparisons.units import CASES_DIR
 
 
 def test_paper_case_matches_the_paper():
@@ -24,6 +25,21 @@ def test_overrides_with_units_and_engine_settings():
     assert case.bearing_radius == pytest.approx(1.01 * 0.0254)
     assert case.mu_static == 0.2
     assert case.engines["pymunk-ring"]["dt"] == pytest.approx(5e-4)
+
+
+def test_engine_settings_that_are_not_numbers(tmp_path):
+    # words and booleans pass through to the engine, which checks them against its default's type
+    text = (CASES_DIR / "paper.toml").read_text()
+    path = tmp_path / "settings.toml"
+    path.write_text(text + '\n[engines.exudyn-stiction]\nfriction_model = "bristle"\n'
+                    '\n[engines.pymunk-tangent]\nstatic_kinetic_switch = true\ndt = "0.05 ms"\niterations = 20\n')
+    case = load_case(path, **{"pymunk-ring.segments": 128})
+    assert dict(case.engines["exudyn-stiction"]) == {"friction_model": "bristle"}
+    assert dict(case.engines["pymunk-tangent"]) == {"static_kinetic_switch": True, "dt": pytest.approx(5e-5), "iterations": 20}
+    assert case.engines["pymunk-ring"]["segments"] == 128
+    # --set gives strings: "true" is read by the engine (engines.base.merge_settings)
+    case = load_case("paper", **{"pymunk-tangent.static_kinetic_switch": "true"})
+    assert case.engines["pymunk-tangent"]["static_kinetic_switch"] == "true"
 
 
 def test_case_round_trips_through_dict():

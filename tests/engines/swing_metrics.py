@@ -41,11 +41,25 @@ def amplitude_errors(tr: Trajectory, ref: Trajectory) -> np.ndarray:
     return a[:n] - b[:n]
 
 
-def sticking_at_swing_ends(tr: Trajectory, window: float) -> np.ndarray:
-    """Per half swing: whether it has a ``rolling`` sample within `window` s of its swing end."""
-    t_end = swing_ends(tr)[0]
-    rolling = tr.t[tr.phase == "rolling"]
-    return np.array([np.any(np.abs(rolling - te) <= window) for te in t_end], dtype=bool)
+def stick_spells(tr: Trajectory) -> list[tuple[float, float]]:
+    """(first, last) sample time of every run of ``rolling`` samples."""
+    rolling = tr.phase == "rolling"
+    bounds = np.concatenate([[0], np.flatnonzero(rolling[1:] != rolling[:-1]) + 1, [len(tr)]])
+    return [(tr.t[a], tr.t[b - 1]) for a, b in zip(bounds[:-1], bounds[1:]) if rolling[a]]
+
+
+def sticking_at_swing_ends(tr: Trajectory, window: float = 0.005, min_spell: float = 0.002) -> np.ndarray:
+    """Per half swing: whether a stick spell, ``rolling`` for at least `min_spell` s, overlaps
+    [t_k - window, t_k + window] around its swing end t_k.
+
+    `window`: the reference's stick spells start from 4.5 ms before to 1.1 ms after the swing
+    end (paper case, 10 s) and last 7.7-14.7 ms.  `min_spell` tells a stick from a sliding
+    contact passing through zero slip: near a swing end the slip changes at r q2'' = 0.2-0.35
+    m/s^2 or faster (the q1 chatter adds to it), so it stays within the widest rolling band
+    of the engines, |slip| < 1.27e-4 m/s (Exudyn's), for at most 2 x 1.27e-4 / 0.2 s = 1.3 ms.
+    """
+    spells = [(a, b) for a, b in stick_spells(tr) if b - a >= min_spell]
+    return np.array([any(b >= te - window and a <= te + window for a, b in spells) for te in swing_ends(tr)[0]], dtype=bool)
 
 
 def sliding_q1_frequencies(tr: Trajectory, min_duration: float = 0.1) -> np.ndarray:

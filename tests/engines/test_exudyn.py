@@ -76,8 +76,9 @@ def test_swing_end_amplitudes_match_the_reference(runs, name):
 @pytest.mark.slow
 @pytest.mark.parametrize("name", ADAPTERS)
 def test_journal_stays_in_contact(runs, name):
-    # N > 0 at every sample: the study's smallest N is 7.3-8.0 N at every step (the
-    # reference's smallest, 8.0 N, is at the release); at 0.1 of critical damping N touches 0.
+    # N > 0 at every sample: the study's smallest N is 7.3-8.0 N at every step, within 4 ms of
+    # the release (the reference's smallest, 8.0 N, is at the release; ~30 N after 20 ms); at
+    # 0.1 of critical damping that start-up transient makes N touch 0.
     # Depth N_max / k: N_max = 105 N (2.4 m g; the reference's 109 N) gives 0.024 clearances
     # at k = 100 m g / (R - r), at every step; 0.05 is twice that.
     tr, _ = runs[name]
@@ -90,10 +91,11 @@ def test_journal_stays_in_contact(runs, name):
 @pytest.mark.slow
 @pytest.mark.parametrize("name", ADAPTERS)
 def test_sticks_at_every_swing_end(runs, name):
-    # The study's farthest rolling sample from a swing end (the q2 extremum) is 1.6 ms, over
-    # all steps; a 5 ms window keeps a factor 3 and is still far shorter than a swing (0.75 s).
+    # A stick spell of at least 2 ms within 5 ms of each swing end (the window and the spell
+    # length derived in swing_metrics.sticking_at_swing_ends).  Measured: spells of 7.6-13.8 ms
+    # starting from 3.5 ms before to 1.5 ms after the swing end.
     tr, _ = runs[name]
-    stuck = sticking_at_swing_ends(tr, 5e-3)
+    stuck = sticking_at_swing_ends(tr)
     assert stuck.size >= 12 and stuck.all(), stuck
 
 
@@ -172,9 +174,13 @@ def test_alignment():
     hollow, stiction = ExudynHollowSphere(), ExudynStiction()
     assert not hollow.capabilities.static_and_kinetic_friction and stiction.capabilities.static_and_kinetic_friction
     assert hollow.aligned_case(CASE).mu_static == CASE.mu_kinetic
-    assert "dynamicFriction" in hollow.alignment_notes(CASE)[0]
-    assert hollow.alignment_notes(CASE.with_values(mu_static=CASE.mu_kinetic)) == []
-    assert stiction.aligned_case(CASE) == CASE and stiction.alignment_notes(CASE) == []
+    penalty, one_mu = hollow.alignment_notes(CASE)
+    assert "regularized" in penalty and "transition phase" in penalty and "dynamicFriction" in one_mu
+    assert hollow.alignment_notes(CASE.with_values(mu_static=CASE.mu_kinetic)) == [penalty]
+    assert stiction.aligned_case(CASE) == CASE
+    assert stiction.alignment_notes(CASE) == [penalty, stiction.alignment_notes(CASE)[1]] and "one step" in stiction.alignment_notes(CASE)[1]
+    bristle = stiction.alignment_notes(CASE, friction_model="bristle")
+    assert len(bristle) == 1 and "stick spring" in bristle[0]
     p = stiction.aligned_parameters(CASE)
     assert (p["mu_static"], p["mu_kinetic"]) == (0.15, 0.13) and hollow.aligned_parameters(CASE)["mu_static"] == 0.13
     assert p["static_penetration_over_clearance"] == pytest.approx(0.01)
@@ -196,7 +202,8 @@ def test_meta_grid_and_coarser_sampling():
     assert np.allclose(coarse.q1, fine.q1[::10], rtol=0, atol=1e-12)  # the same steps, every 10th
     assert fine.meta["versions"]["exudyn"] == importlib.metadata.version("exudyn")
     assert fine.meta["versions"]["numpy"] == np.__version__
-    assert fine.meta["stick_threshold"] == CASE.eps_roll and fine.meta["alignment"] == []
+    assert fine.meta["stick_threshold"] == CASE.eps_roll and fine.meta["alignment"] == ExudynStiction().alignment_notes(CASE)
+    assert "stick spring" in ExudynStiction().simulate(CASE, 0.01, friction_model="bristle").meta["alignment"][0]
 
 
 @pytest.mark.parametrize("engine, settings, field", [

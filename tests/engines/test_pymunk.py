@@ -21,7 +21,7 @@ from analytic.errors import CaseError, SimulationError  # noqa: E402
 from engines import ENGINES  # noqa: E402
 from engines.pymunk_adapter import PymunkRing, PymunkTangent  # noqa: E402
 
-from tests.engines.swing_metrics import amplitude_errors, half_swings, slow_q1_error, sliding_q1_frequencies, sticking_at_swing_ends  # noqa: E402
+from tests.engines.swing_metrics import amplitude_errors, slow_q1_error, sliding_q1_frequencies, sticking_at_swing_ends  # noqa: E402
 
 CASE = Case(**PAPER_SI, name="paper")
 T_END = 10.0
@@ -51,7 +51,7 @@ def test_swing_end_amplitudes_match_the_reference(runs, key):
     # 0.1 deg: the issue's requirement.  The study finds the error first order in dt and
     # growing linearly in time; at the default dt = 1e-4 s it reaches 0.037 deg (tangent,
     # with or without switch) and 0.052 deg (ring, the same for 64 <= N <= 1024) at the
-    # 12th swing end, 0.077 / 0.108 deg at dt = 2e-4 s.  So 0.1 deg holds at the default
+    # 12th swing end, 0.077 / 0.114 deg at dt = 2e-4 s.  So 0.1 deg holds at the default
     # with a factor 2-2.7, and would not at twice the step for the ring.
     tr, ref = runs[key]
     err = amplitude_errors(tr, ref)
@@ -76,12 +76,13 @@ def test_journal_stays_in_contact(runs, key):
 
 @pytest.mark.parametrize("key", RUNS)
 def test_sticks_at_every_swing_end(runs, key):
-    # The swing end (q2' = 0) lies inside the stick phase: the nearest rolling sample is at
-    # most 1.1 ms away in the reference and 0.7 ms in the engines, stick phases last 7-13
-    # ms; 5 ms is half the shortest stick phase.
+    # A stick spell of at least 2 ms within 5 ms of each of the 12 swing ends (the window and
+    # the spell length derived in swing_metrics.sticking_at_swing_ends).  Measured: spells of
+    # 8.9-10.3 ms starting within 0.2 ms of the swing end (tangent, with or without switch),
+    # 4.3-5.0 ms starting 0-0.8 ms after it (ring: it sticks, but half as long).
     tr, _ = runs[key]
-    sticking = sticking_at_swing_ends(tr, 0.005)
-    assert sticking.size == len(half_swings(tr)) and sticking.all()
+    sticking = sticking_at_swing_ends(tr)
+    assert sticking.size >= 12 and sticking.all(), sticking
 
 
 def test_tangent_q1_chatters_at_a_few_hundred_hz(runs):
@@ -109,6 +110,24 @@ def test_q1_follows_the_reference(runs, key, tol):
     # allowed 3x and 2x.  Also checks the sign convention of q1.
     tr, ref = runs[key]
     assert slow_q1_error(tr, ref) < tol
+
+
+def test_static_kinetic_switch_holds_what_mu_kinetic_cannot():
+    # At rest with the centre of gravity vertically below the contact point C (L sin q2 =
+    # r sin q1), the contact force is the weight and |F| / N = tan q1.  At tan q1 = 0.14,
+    # between mu_k = 0.13 and mu_s = 0.15, the reference sticks (Eq. 8) and stays put; so must
+    # the engine with the switch, and without it (mu_k also while stuck) the journal slides.
+    # Held: a stuck rigid contact keeps |slip| below 1e-8 m/s, which moves q1 by at most
+    # 1e-8 m/s x 0.5 s / (R - r) = 1e-4 rad = 0.006 deg; allowed 0.01 deg.  Sliding: the
+    # journal must leave by 10x that (measured: held 7e-6 deg, slid 1.07 deg in 0.5 s).
+    q1 = math.atan(0.14)
+    at_rest = CASE.with_values(q1_initial=q1, q2_initial=math.asin(CASE.journal_radius * math.sin(q1) / CASE.arm_length))
+    ref = coulomb.simulate(at_rest, 0.5)
+    assert set(ref.phase) == {"rolling"} and np.ptp(ref.q1) < 1e-9
+    held = PymunkTangent().simulate(at_rest, 0.5, static_kinetic_switch=True)
+    assert np.all(held.phase == "rolling") and np.degrees(np.max(np.abs(held.q1 - q1))) < 0.01
+    slid = PymunkTangent().simulate(at_rest, 0.5)
+    assert np.mean(slid.phase == "sliding") > 0.5 and np.degrees(np.max(np.abs(slid.q1 - q1))) > 0.1
 
 
 def test_mirror_image():
@@ -156,9 +175,17 @@ def test_settings_and_meta():
         defaults = cls().default_settings(CASE)
         assert defaults["dt"] == pytest.approx(1e-4)
     assert PymunkRing().default_settings(CASE)["segments"] == 71
+    # a wide clearance: the sagitta rule asks for 7 sides (R = 1.3 r), the ring takes its least, 8
+    assert PymunkRing().default_settings(CASE.with_values(bearing_radius=1.3 * CASE.journal_radius))["segments"] == 8
     tr = PymunkRing().simulate(CASE, 0.01, segments=32, iterations=5)
-    assert tr.meta["settings"]["segments"] == 32 and tr.meta["versions"].keys() == {"pymunk", "chipmunk"}
+    assert tr.meta["settings"]["segments"] == 32 and tr.meta["versions"].keys() == {"pymunk", "chipmunk", "numpy", "python"}
     assert tr.meta["aligned_parameters"]["collision_slop"] == pytest.approx(1e-3 * CASE.clearance)
+    assert tr.meta["stick_threshold"] == tr.meta["settings"]["stick_speed"] == pytest.approx(1e-3 * CASE.gravity * 1e-4)
+    assert "32-gon" in tr.meta["alignment"][-1]  # the notes follow the settings of the run
+    # the capabilities recorded are those of the run: both coefficients with the switch on
+    off, on = (PymunkTangent().simulate(CASE, 0.01, static_kinetic_switch=s).meta for s in (False, True))
+    assert not off["capabilities"]["static_and_kinetic_friction"] and on["capabilities"]["static_and_kinetic_friction"]
+    assert "mu_static = 0.15 is not represented" in off["alignment"][-1] and "switch" in on["alignment"][-1]
 
 
 @pytest.mark.parametrize(
@@ -171,6 +198,8 @@ def test_settings_and_meta():
         (PymunkTangent, {"iterations": 0}, "engines.pymunk-tangent.iterations"),
         (PymunkTangent, {"static_kinetic_switch": "maybe"}, "engines.pymunk-tangent.static_kinetic_switch"),
         (PymunkRing, {"segments": 4}, "engines.pymunk-ring.segments"),
+        (PymunkRing, {"segments": 8.5}, "engines.pymunk-ring.segments"),
+        (PymunkTangent, {"iterations": 1e12}, "engines.pymunk-tangent.iterations"),
         (PymunkRing, {"segment": 100}, "engines.pymunk-ring.segment"),
     ],
 )
