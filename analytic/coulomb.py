@@ -50,9 +50,9 @@ import numpy as np
 from numba import njit
 
 from .case import Case
-from .errors import CaseError, SimulationError
+from .errors import SimulationError
 from . import integrator, kernels
-from .model_run import model_meta, sampling_grid
+from .model_run import model_meta, sampling_grid, solver_tolerances
 from .trajectory import Trajectory
 
 DESCRIPTION = "Coulomb friction, 2 DOF hybrid: sliding / rolling / transition with exact event location (Eqs. 1-10)"
@@ -245,7 +245,7 @@ def simulate(
     atol: float | None = None,
     eps_limit: bool = False,
     max_events: int = 100_000,
-    event_resolution: float = 1e-4,
+    event_resolution: float = 3e-5,
     progress: Callable[[float, float], None] | None = None,
 ) -> Trajectory:
     """Run the hybrid Coulomb model from the case's initial state.
@@ -255,18 +255,16 @@ def simulate(
     (rolling starts at exactly zero slip; the transition has zero length).
     ``max_events`` guards against Zeno-like chattering.  Event functions are checked at
     least every ``event_resolution`` seconds within a step, so that a stick limit crossed
-    and recrossed inside one long rolling step is still found.  ``progress(t, t_end)``, if
+    and recrossed inside one long rolling step, or a slip that dips below eps1 and back
+    within one sliding step, is still found: at 1e-4 s a 60 s paper run misses 40 of its
+    10 082 events (the late stick-slip, steps of ~1.7e-4 s); from 3e-5 s down to 3e-6 s
+    the events and the final state are the same (to 1e-12 rad); 3e-5 s costs 10 % more
+    than 1e-4 s (0.54 against 0.49 s for the 15 s paper run).  ``progress(t, t_end)``, if
     given, is called at the end of every mode (136 times over the 15 s paper case).
     """
     wall0 = time.perf_counter()
     grid = sampling_grid(t_end, sample_dt)
-    if not (0 < rtol < 1):
-        raise CaseError("rtol", f"must lie in (0, 1), got {rtol!r}")
-    atol = rtol * 1e-2 if atol is None else atol
-    if not atol > 0:
-        raise CaseError("atol", f"must be positive, got {atol!r}")
-    if not event_resolution > 0:
-        raise CaseError("event_resolution", f"must be a positive number of seconds, got {event_resolution!r}")
+    atol = solver_tolerances(rtol, atol, event_resolution)
     eps1 = 0.0 if eps_limit else case.eps_roll
     eps2 = 0.0 if eps_limit else case.eps_slip
     p = np.concatenate([params(case), [eps1, eps2, 0.0, 0.0]])
@@ -301,13 +299,24 @@ def simulate(
     else:
         projection_loss += _project_to_rolling(case, y) if slip0 else 0.0
         mode, fdir = enter_contact(0.0, y)
-    p[_MODE], p[_FDIR] = mode, fdir
-    g_start = np.empty(4)
-    events(0.0, y, p, g_start)
-    if g_start[3] <= 0:
-        raise SimulationError(f"coulomb: {_painleve_text(case, y, fdir, p)} at the initial state")
-    if g_start[1] <= 0:
-        raise SimulationError(f"coulomb: no contact at the initial state (N = {g_start[1]:.4g} N <= 0)")
+    g_entry = np.empty(4)
+
+    def entry_problem(t: float, y: np.ndarray, mode: int, fdir: float) -> tuple[int, str] | None:
+        """(status, why) if the mode entered at (t, y) cannot run, else None.  An event function
+        that starts beyond its zero never fires, so N > 0 and the distance from Painleve's
+        singularity are checked as each mode starts (the release, and after every switch)."""
+        p[_MODE], p[_FDIR] = mode, fdir
+        events(t, y, p, g_entry)
+        if g_entry[3] <= 0:
+            return 2, _painleve_text(case, y, fdir, p)
+        if g_entry[1] <= 0:
+            return 1, f"N = {g_entry[1]:.4g} N <= 0 on entering {_PHASE_NAMES[mode]}"
+        return None
+
+    problem = entry_problem(0.0, y, mode, fdir)
+    if problem is not None:
+        status, why = problem
+        raise SimulationError(f"coulomb: {why} at the initial state" if status == 2 else f"coulomb: no contact at the initial state ({why})")
     gi = si = 0
     h = 0.0
     status, message = 0, "reached t_end"
@@ -340,8 +349,7 @@ def simulate(
         if code == integrator.REACHED_END:
             break
         if code != integrator.EVENT:
-            reason = {integrator.STEP_TOO_SMALL: "step size fell below round-off", integrator.TOO_MANY_STEPS: "step limit reached"}.get(code, "non-finite state")
-            raise SimulationError(f"coulomb: integration failed at t = {t:.9g} s in {_PHASE_NAMES[mode]}: {reason}")
+            raise SimulationError(f"coulomb: integration failed at t = {t:.9g} s in {_PHASE_NAMES[mode]}: {integrator.failure_text(code)}")
         if len(log) >= max_events:
             raise SimulationError(
                 f"coulomb: more than max_events={max_events} mode switches by t = {t:.6g} s (Zeno-like chattering); "
@@ -369,6 +377,12 @@ def simulate(
             log.append({"t": t, "kind": "sliding_start"})
             mode = SLIDING
         breaks.append((t, 1, y.copy(), mode, fdir))
+        problem = entry_problem(t, y, mode, fdir)
+        if problem is not None:
+            status, why = problem
+            log.append({"t": t, "kind": "contact_lost" if status == 1 else "painleve"})
+            message = f"contact lost ({why}) at t = {t:.9g} s" if status == 1 else f"{why} at t = {t:.9g} s"
+            break
         new_segment = True
         h = 0.0
 

@@ -64,4 +64,4 @@ def simulate(case: Case, t_end: float = 15.0, sample_dt: float | None = 1e-4, rt
     """Run Eqs. 11-12 from the case's q2 initial state with tau(0) = `tau_initial` (N m)."""
     return one_angle.run("dahl", case, kernels.DAHL, params(case), [tau_initial], _outputs,
                          lambda y, p: False, t_end=t_end, sample_dt=sample_dt, rtol=rtol, atol=atol,
-                         options={"tau_initial": tau_initial})
+                         options={"tau_initial": tau_initial}, progress=progress)

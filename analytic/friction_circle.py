@@ -89,4 +89,4 @@ def simulate(case: Case, t_end: float = 15.0, sample_dt: float | None = 1e-4, rt
         raise CaseError("mu_kinetic", "the friction circle (Eq. 14) has no unique q'' when mu_k r m L >= m L^2 + J; "
                         "lower mu_kinetic or journal_radius")
     return one_angle.run("friction-circle", case, kernels.FRICTION_CIRCLE, params(case), [], _outputs, _stays_stuck,
-                         t_end=t_end, sample_dt=sample_dt, rtol=rtol, atol=atol)
+                         t_end=t_end, sample_dt=sample_dt, rtol=rtol, atol=atol, progress=progress)

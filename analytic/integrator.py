@@ -47,6 +47,13 @@ BUFFER_FULL = 2
 STEP_TOO_SMALL = -1
 NON_FINITE = -2
 TOO_MANY_STEPS = -3
+_FAILURES = {STEP_TOO_SMALL: "step size fell below round-off", NON_FINITE: "non-finite state",
+             TOO_MANY_STEPS: "step limit reached"}
+
+
+def failure_text(code: int) -> str:
+    """Why `integrate` stopped with the (negative) status `code`, in words."""
+    return _FAILURES.get(code, f"status {code}")
 
 SAFETY, MIN_FACTOR, MAX_FACTOR, ERR_EXP = 0.9, 0.2, 10.0, -1.0 / 8.0
 
@@ -92,9 +99,10 @@ def _error_norm(K, h, scale):
             a3 += E3[k] * K[k, j]
         e5 += (a5 / scale[j]) ** 2
         e3 += (a3 / scale[j]) ** 2
-    if e5 == 0.0 and e3 == 0.0:
+    den = (e5 + 0.01 * e3) * n
+    if den == 0.0:  # both zero, or e5 = 0 and 0.01 e3 below the smallest double
         return 0.0
-    return abs(h) * e5 / np.sqrt((e5 + 0.01 * e3) * n)
+    return abs(h) * e5 / np.sqrt(den)
 
 
 @njit(cache=True)
@@ -255,7 +263,7 @@ def integrate(kind, direction, t0, y0, t_end, p, rtol, atol, h0, grid, gi, out_y
         min_step = 10.0 * abs(np.nextafter(t, np.inf) - t)
         rejected = False
         while True:
-            if h_abs < min_step:
+            if not h_abs >= min_step:  # also a NaN step (from a NaN error estimate)
                 return STEP_TOO_SMALL, t, y, -1, gi, si, h_abs, n_steps, n_rhs
             t_new = min(t + h_abs, t_end)
             h = t_new - t

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import platform
 import time
 from functools import lru_cache
@@ -11,6 +12,7 @@ from typing import Any
 import numpy as np
 
 from .case import Case
+from .errors import CaseError
 from .trajectory import uniform_grid
 
 
@@ -20,6 +22,18 @@ def sampling_grid(t_end: float, sample_dt: float | None) -> np.ndarray | None:
         uniform_grid(t_end, t_end)
         return None
     return uniform_grid(t_end, sample_dt)
+
+
+def solver_tolerances(rtol: float, atol: float | None, event_resolution: float) -> float:
+    """Check the solver options (one-line `CaseError`s); returns atol (default rtol / 100)."""
+    if not (0 < rtol < 1):
+        raise CaseError("rtol", f"must lie in (0, 1), got {rtol!r}")
+    atol = rtol * 1e-2 if atol is None else atol
+    if not (0 < atol < math.inf):
+        raise CaseError("atol", f"must be a positive finite number, got {atol!r}")
+    if not (0 < event_resolution < math.inf):
+        raise CaseError("event_resolution", f"must be a positive number of seconds, got {event_resolution!r}")
+    return float(atol)
 
 
 @lru_cache(maxsize=None)

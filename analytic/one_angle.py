@@ -17,9 +17,9 @@ import numpy as np
 from numba import njit
 
 from .case import Case
-from .errors import CaseError, SimulationError
+from .errors import SimulationError
 from . import integrator, kernels
-from .model_run import model_meta, sampling_grid
+from .model_run import model_meta, sampling_grid, solver_tolerances
 from .trajectory import Trajectory
 
 DIRECTIONS = np.array([0.0, -1.0])  # g[0] = q' (either way), g[1] = bearing load (falling to 0)
@@ -49,17 +49,17 @@ def run(
     solver_name: str = "DOP853 (numba)",
     options: dict | None = None,
     event_resolution: float = 1e-4,
+    progress: Callable[[float, float], None] | None = None,
 ) -> Trajectory:
     """Integrate one model; `outputs(y, p) -> (normal_force, friction_torque)` per sample,
     the torque being that of friction on the pendulum (opposing q').
 
-    ``p[-1]`` is reserved for the sign of q' in the current segment.
+    ``p[-1]`` is reserved for the sign of q' in the current segment; ``progress(t, t_end)`` is
+    called at the end of every segment (a reversal of q').
     """
     wall0 = time.perf_counter()
     grid = sampling_grid(t_end, sample_dt)
-    if not (0 < rtol < 1):
-        raise CaseError("rtol", f"must lie in (0, 1), got {rtol!r}")
-    atol = rtol * 1e-2 if atol is None else atol
+    atol = solver_tolerances(rtol, atol, event_resolution)
     y = np.array([case.q2_initial, case.q2dot_initial, *internal0, 0.0])
     n = y.size
     empty = np.empty(0)
@@ -107,13 +107,15 @@ def run(
         y = y_new.copy()
         n_steps += ns
         n_rhs += nr
+        if progress is not None:
+            progress(t, t_end)
         if code == integrator.BUFFER_FULL:  # the step was accepted but not stored: it is the restart point
             sol_t, sol_y = np.concatenate([sol_t, sol_t]), np.concatenate([sol_y, sol_y])
             continue
         if code == integrator.REACHED_END:
             break
         if code != integrator.EVENT:
-            raise SimulationError(f"{model}: integration failed at t = {t:.9g} s (status {code})")
+            raise SimulationError(f"{model}: integration failed at t = {t:.9g} s: {integrator.failure_text(code)}")
         if which == 1:
             events_log.append({"t": t, "kind": "contact_lost"})
             status, message = 1, f"bearing load reached zero at t = {t:.9g} s"

@@ -192,6 +192,8 @@ class Trajectory:
             text = (gzip.decompress(p.read_bytes()).decode() if p.suffix == ".gz" else p.read_text()) if p else str(path_or_text)
         except (OSError, EOFError) as exc:
             raise TrajectoryFormatError(f"{where}: cannot read ({getattr(exc, 'strerror', None) or exc})") from None
+        except UnicodeDecodeError:
+            raise TrajectoryFormatError(f"{where}: not a text file, so not a bearing-crosscheck trajectory CSV") from None
         lines = text.splitlines()
         if len(lines) < 2 or not lines[0].startswith("# meta: ") or lines[1] != _HEADER:
             raise TrajectoryFormatError(f"{where}: not a bearing-crosscheck trajectory CSV (meta line and header expected)")
@@ -208,7 +210,10 @@ class Trajectory:
         if expected is not None and expected != len(rows):
             raise TrajectoryFormatError(f"{where}: truncated: {len(rows)} rows, meta says n_samples={expected}")
         cols = dict(zip(("t", *CHANNELS), num.T))
-        return cls(**cols, phase=np.array([r.rsplit(",", 1)[1] for r in rows]), meta=meta)
+        try:
+            return cls(**cols, phase=np.array([r.rsplit(",", 1)[1] for r in rows]), meta=meta)
+        except (ValueError, CaseError) as exc:  # the type's own checks: grid, phase labels
+            raise TrajectoryFormatError(f"{where}: damaged ({exc})") from None
 
     def with_meta(self, **items: Any) -> "Trajectory":
         """A copy with entries added to `meta`."""

@@ -98,7 +98,7 @@ def simulate_linear(case: Case, t_end: float = 15.0, sample_dt: float | None = 1
                     atol: float | None = None, progress=None):
     """Run Eq. 17 with c = case.viscous_coefficient."""
     return one_angle.run("viscous", case, kernels.VISCOUS_LINEAR, params(case), [], _outputs_linear, _never_stuck,
-                         t_end=t_end, sample_dt=sample_dt, rtol=rtol, atol=atol)
+                         t_end=t_end, sample_dt=sample_dt, rtol=rtol, atol=atol, progress=progress)
 
 
 def simulate_power_law(case: Case, t_end: float = 15.0, sample_dt: float | None = 1e-4, rtol: float = 1e-10,
@@ -106,4 +106,5 @@ def simulate_power_law(case: Case, t_end: float = 15.0, sample_dt: float | None 
     """Run Eqs. 15-16 with k = `exponent` (default case.viscous_exponent)."""
     p = params(case, exponent)
     return one_angle.run("viscous-power", case, kernels.VISCOUS_POWER, p, [], _outputs_power, _never_stuck,
-                         t_end=t_end, sample_dt=sample_dt, rtol=rtol, atol=atol, options={"exponent": float(p[6])})
+                         t_end=t_end, sample_dt=sample_dt, rtol=rtol, atol=atol, options={"exponent": float(p[6])},
+                         progress=progress)

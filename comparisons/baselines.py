@@ -681,15 +681,49 @@ def load_baseline(path: str | Path) -> Baseline:
         raise BaselineError(f"{path}: checksum mismatch: the baseline was damaged or edited by hand; re-record it with "
                             f"`bearing-crosscheck baseline`")
     try:
-        for name, sec in doc["engines"].items():
-            for key in ("versions", "settings", "aligned_case", "metrics", "swing_ends", "rolling_phases", "curves",
-                        "drift_tolerances", "acceptance", "sample_dt", "t_end"):
-                sec[key]
-            Case.from_dict(sec["aligned_case"])
-        doc["case"]["name"], doc["t_end"]
+        _check_structure(doc)
     except (KeyError, TypeError, BearingError) as exc:
         raise BaselineError(f"{path}: damaged: missing or invalid entry {exc}; re-record the baseline") from None
     return Baseline(doc, path)
+
+
+def _number(x: Any) -> bool:
+    return isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)
+
+
+def _check_structure(doc: Mapping[str, Any]) -> None:
+    """Every entry the check reads, with its type (a checksum alone does not stop a re-signed edit)."""
+    def expect(ok: bool, where: str) -> None:
+        if not ok:
+            raise TypeError(f"{where!r}")
+
+    expect(isinstance(doc["case"], dict) and isinstance(doc["case"]["name"], str), "case.name")
+    expect(_number(doc["t_end"]) and doc["t_end"] > 0, "t_end")
+    expect(isinstance(doc["engines"], dict), "engines")
+    for name, sec in doc["engines"].items():
+        where = f"engines.{name}"
+        expect(isinstance(sec, dict), where)
+        for key in ("versions", "settings", "aligned_case", "metrics", "swing_ends", "curves", "drift_tolerances", "acceptance"):
+            expect(isinstance(sec[key], dict), f"{where}.{key}")
+        expect(all(isinstance(v, str) for v in sec["versions"].values()), f"{where}.versions")
+        expect(_number(sec["settings"].get("dt")) and sec["settings"]["dt"] > 0, f"{where}.settings.dt")
+        Case.from_dict(sec["aligned_case"])
+        for key in ("sample_dt", "t_end"):
+            expect(_number(sec[key]) and sec[key] > 0, f"{where}.{key}")
+        for metric, m in sec["metrics"].items():
+            expect(isinstance(m, dict) and all(m.get(k) is None or _number(m[k]) for k in ("value", "tolerance"))
+                   and m.get("passed") in (True, False, None), f"{where}.metrics.{metric}")
+        ends = sec["swing_ends"]
+        expect(isinstance(ends.get("t"), list) and isinstance(ends.get("q2"), list) and len(ends["t"]) == len(ends["q2"])
+               and all(map(_number, ends["t"] + ends["q2"])), f"{where}.swing_ends")
+        expect(isinstance(sec["rolling_phases"], list) and all(
+            isinstance(p, list) and len(p) == 2 and all(map(_number, p)) for p in sec["rolling_phases"]), f"{where}.rolling_phases")
+        file = sec["curves"].get("file")
+        expect(isinstance(file, str) and file == Path(file).name and file.endswith(".csv.gz")
+               and isinstance(sec["curves"].get("sha256"), str), f"{where}.curves")
+        for key, tol in sec["drift_tolerances"].items():
+            expect(isinstance(tol, dict) and (tol.get("value") is None or _number(tol["value"])), f"{where}.drift_tolerances.{key}")
+        expect(all(_number(v) for v in sec["acceptance"].values()), f"{where}.acceptance")
 
 
 def write_baseline(doc: dict[str, Any], curves: Mapping[str, Curves], path: str | Path) -> Path:

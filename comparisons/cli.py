@@ -7,11 +7,13 @@ on stderr, no traceback).
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from pathlib import Path
 from typing import Sequence
 
 from analytic.errors import BearingError, SimulationError
+from engines.base import own_version
 
 
 def _overrides(pairs: Sequence[str]) -> dict[str, str]:
@@ -32,13 +34,53 @@ def _progress_bar(label: str):
     from tqdm import tqdm
 
     bar = tqdm(total=100, desc=label, unit="%", file=sys.stderr, disable=None, leave=False,
-               bar_format="{desc}: {percentage:3.0f}%|{bar}| t={postfix}")
+               bar_format="{desc}: {percentage:3.0f}%|{bar}|")
 
     def update(t: float, t_end: float) -> None:
         bar.n = int(100 * t / t_end)
-        bar.set_postfix_str(f"{t:.2f}/{t_end:g} s", refresh=True)
+        bar.set_description_str(f"{label} t={t:.2f}/{t_end:g} s", refresh=True)
 
     return bar, update
+
+
+#: Figure formats matplotlib writes without extra packages.
+FIGURE_SUFFIXES = (".png", ".pdf", ".svg", ".jpg", ".jpeg", ".eps", ".ps", ".tif", ".tiff", ".webp")
+
+
+def _writable_parent(path: Path, flag: str) -> None:
+    parent = next((a for a in path.absolute().parents if a.exists()), None)
+    if parent is not None and not parent.is_dir():
+        raise BearingError(f"{flag} {path}: {parent} is a file, not a directory")
+    if parent is not None and not os.access(parent, os.W_OK):
+        raise BearingError(f"{flag} {path}: {parent} is not writable")
+
+
+def _output_file(path: str | None, flag: str, suffixes: Sequence[str] = ()) -> Path | None:
+    """A file the command will write, checked before anything runs."""
+    if path is None:
+        return None
+    p = Path(path)
+    if p.is_dir() or path.endswith(("/", "\\")):
+        raise BearingError(f"{flag} {path}: is a directory; give a file name")
+    if suffixes and not p.name.lower().endswith(tuple(suffixes)):
+        raise BearingError(f"{flag} {path}: expected a file ending in {', '.join(suffixes)}")
+    _writable_parent(p, flag)
+    return p
+
+
+def _output_dir(path: str | Path, flag: str) -> Path:
+    """A directory the command will write into, checked before anything runs."""
+    p = Path(path)
+    if p.exists() and not p.is_dir():
+        raise BearingError(f"{flag} {path}: is a file; give a directory")
+    _writable_parent(p, flag)
+    return p
+
+
+def _count(value: int | None, flag: str) -> int | None:
+    if value is not None and value < 1:
+        raise BearingError(f"{flag}: must be at least 1, got {value}")
+    return value
 
 
 def cmd_models(args) -> int:
@@ -57,6 +99,8 @@ def cmd_simulate(args) -> int:
 
     case = load_case(args.case, **_overrides(args.set))
     sim = registry.get(args.model)
+    _output_file(args.output, "-o", (".csv", ".csv.gz"))
+    _output_file(args.plot, "--plot", FIGURE_SUFFIXES)
     options = {"sample_dt": args.sample_dt}
     if registry.kind(args.model) == "engine":
         bar, options["progress"] = _progress_bar(args.model)
@@ -94,8 +138,11 @@ def cmd_report(args) -> int:
     from .comparison import ClearanceStudy, Comparison, WorkPrecision, run_comparison
 
     models = None if args.models is None else [m.strip() for m in args.models.split(",") if m.strip()]
-    if args.t_end <= 0 or not args.t_end < float("inf"):
-        raise BearingError(f"--t-end: must be a positive number of seconds, got {args.t_end:g}")
+    _positive(args.t_end, "--t-end")
+    _positive(args.timeout, "--timeout")
+    _positive(args.wp_t_end, "--wp-t-end")
+    _count(args.jobs, "--jobs")
+    _output_file(args.readme_snippet, "--readme-snippet", (".md",))
     comp = Comparison(
         case=args.case, models=models, reference=args.reference, t_end=args.t_end, overrides=_overrides(args.set),
         work_precision=None if args.no_work_precision else WorkPrecision(t_end=min(args.wp_t_end, args.t_end)),
@@ -104,7 +151,8 @@ def cmd_report(args) -> int:
     from .units import load_case
 
     case = load_case(comp.case, **dict(comp.overrides))  # bad input fails here, before anything runs
-    outdir = Path(args.output) if args.output else Path("reports") / case.name
+    default = Path("reports") / (case.name + ("-modified" if comp.overrides else ""))  # never the committed example
+    outdir = _output_dir(args.output if args.output else default, "-o")
     printer = report.ProgressPrinter()
     try:
         result = run_comparison(comp, jobs=args.jobs, timeout=args.timeout, progress=printer)
@@ -150,8 +198,13 @@ def cmd_sweep(args) -> int:
     params = dict(sweeps.parse_param(p) for p in args.param)
     if not models or not params:
         raise BearingError("sweep: give --models LIST and at least one --param NAME=V1,V2,...")
+    _positive(args.t_end, "--t-end")
+    _positive(args.timeout, "--timeout")
+    _count(args.workers, "--workers")
+    if args.scheduler and args.executor != "dask":
+        raise BearingError("--scheduler: needs --executor dask")
     tasks = sweeps.design(models, params, product=not args.zip, case=args.case, t_end=args.t_end, timeout=args.timeout)
-    out = Path(args.output) if args.output else Path("reports") / "sweeps" / "_".join(params)
+    out = _output_dir(args.output if args.output else Path("reports") / "sweeps" / "_".join(params), "-o")
     executor, close = sweeps.make_executor(args.executor, args.scheduler, args.workers)
     try:
         rows = sweeps.run_sweep(tasks, out, executor=executor)
@@ -185,7 +238,7 @@ def cmd_baseline(args) -> int:
     _positive(args.timeout, "--timeout")
     overrides = _overrides(args.set)
     case = load_case(args.case, **overrides)
-    path = Path(args.output) if args.output else baselines.default_path(case.name)
+    path = _output_file(args.output, "-o") if args.output else baselines.default_path(case.name)
     if path.suffix != ".json":
         raise BearingError(f"-o {str(path)!r}: a baseline is a .json file (its curves go to {baselines.curves_dir(path)}/)")
     command = "bearing-crosscheck baseline " + " ".join(shlex.quote(a) for a in (
@@ -211,6 +264,8 @@ def cmd_check(args) -> int:
     from . import baselines
 
     _positive(args.timeout, "--timeout")
+    if args.report:
+        _output_dir(args.report, "--report")
     result = baselines.run_check(args.baseline, args.case, _names(args.engines), _overrides(args.set), timeout=args.timeout,
                                  write_obtained=not args.no_obtained)
     print(baselines.drift_table(result, all_rows=args.all))
@@ -233,7 +288,7 @@ def cmd_engine_matrix(args) -> int:
     versions = engine_matrix.parse_versions(args.versions)
     _positive(args.t_end, "--t-end")
     _positive(args.timeout, "--timeout")
-    out = Path(args.output) if args.output else Path("reports") / f"engine-matrix-{args.engine}.md"
+    out = _output_file(args.output, "-o", (".md",)) if args.output else Path("reports") / f"engine-matrix-{args.engine}.md"
     command = "bearing-crosscheck engine-matrix " + " ".join(shlex.quote(a) for a in (
         ["--engine", args.engine, "--versions", ",".join(versions)] + (["--engines", args.engines] if args.engines else [])
         + (["--case", str(args.case)] if args.case != "paper" else []) + ["--t-end", f"{args.t_end:g}"]
@@ -261,6 +316,7 @@ class _Parser(argparse.ArgumentParser):
 
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="bearing-crosscheck", description=__doc__.splitlines()[0].strip("`. "))
+    parser.add_argument("--version", action="version", version=f"%(prog)s {own_version()}")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     sub.add_parser("models", help="list every model and engine, and whether it is available").set_defaults(func=cmd_models)
 
@@ -281,7 +337,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--models", help="comma-separated models and engines (default: all registered)")
     p.add_argument("--reference", default="coulomb", help="reference model (default coulomb)")
     p.add_argument("--t-end", type=float, default=15.0, help="simulated time, s (default 15)")
-    p.add_argument("-o", "--output", metavar="DIR", help="output directory (default reports/<case>/)")
+    p.add_argument("-o", "--output", metavar="DIR", help="output directory (default reports/<case>/, reports/<case>-modified/ with --set)")
     p.add_argument("--jobs", type=int, default=None, help="worker processes (default: min(2, CPUs)); 1 runs in this process")
     p.add_argument("--timeout", type=float, default=120.0, help="per-run timeout, s (default 120)")
     p.add_argument("--wp-t-end", type=float, default=3.0, help="simulated time of the work-precision runs, s (default 3)")

@@ -347,6 +347,8 @@ def run_comparison(comp: Comparison, jobs: int | None = None, timeout: float | N
             pairs.append(PairResult(name, kind, "unavailable", str(exc), requested=explicit))
             continue
         try:
+            if kind == "engine" and hasattr(sim, "aligned_parameters"):
+                sim.aligned_parameters(case)  # the case's settings for this engine, checked before anything runs
             aligned = sim.aligned_case(case)
             notes = list(sim.alignment_notes(case))
         except BearingError:

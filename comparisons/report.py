@@ -664,8 +664,10 @@ def _intro(result: ComparisonResult) -> list[str]:
     comp = result.comparison
     t = result.timing
     models = ", ".join(p.model for p in result.pairs)
+    changed = ", ".join(f"{k} = {v}" for k, v in dict(comp.overrides).items())
     return [
-        f"Case **{result.case.name}** ({result.case.source or 'no source given'}), reference **{comp.reference}**, "
+        f"Case **{result.case.name}** ({result.case.source or 'no source given'})"
+        + (f", **modified: {changed}**" if changed else "") + f", reference **{comp.reference}**, "
         f"t_end = {comp.t_end:g} s, sampled every {comp.sample_dt:g} s; models and engines: {models}.",
         f"Each model or engine is compared with the reference run on that engine's aligned case (the simplifications "
         f"it imposes, listed under *Alignment*), on a common uniform grid of {comp.sample_dt:g} s that resolves the "
@@ -679,7 +681,7 @@ def _intro(result: ComparisonResult) -> list[str]:
 def report_markdown(result: ComparisonResult, figures: Sequence[FigureInfo]) -> str:
     comp = result.comparison
     figs = {Path(f.file).name: f for f in figures if f.file}
-    out = [f"# bearing-crosscheck report: case {result.case.name}", ""]
+    out = [f"# bearing-crosscheck report: case {result.case.name}{' (modified)' if comp.overrides else ''}", ""]
     out += _intro(result) + [""]
     if HEADLINE in figs:
         out += [f"![{figs[HEADLINE].title}]({figs[HEADLINE].file})", "", f"*{figs[HEADLINE].caption}*", ""]
@@ -770,7 +772,8 @@ def report_html(result: ComparisonResult, figures: Sequence[FigureInfo]) -> str:
              '<meta name="viewport" content="width=device-width, initial-scale=1">',
              '<link rel="icon" href="data:,">',
              f"<title>bearing-crosscheck report: {html.escape(result.case.name)}</title>", f"<style>{_CSS}</style></head><body>",
-             f"<h1>bearing-crosscheck report: case {html.escape(result.case.name)}</h1>"]
+             f"<h1>bearing-crosscheck report: case {html.escape(result.case.name)}"
+             f"{' (modified)' if result.comparison.overrides else ''}</h1>"]
     parts += [f"<p>{html.escape(p).replace('**', '').replace('*', '')}</p>" for p in _intro(result)]
 
     def figure(f: FigureInfo) -> str:

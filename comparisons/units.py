@@ -19,6 +19,7 @@ from typing import Any, Mapping
 
 from analytic.case import DIMENSIONS, Case
 from analytic.errors import CaseError
+from engines import ENGINES
 from engines.base import SETTING_UNITS
 
 CASES_DIR = Path(__file__).parent / "cases"
@@ -43,7 +44,8 @@ def to_si(key: str, value: Any, dimension: str | None, unit: str | None) -> floa
     if isinstance(value, bool):
         raise CaseError(key, f"expected a number or a quantity string, got {value!r}")
     if isinstance(value, (int, float)):
-        if dimension not in (None, ""):
+        # an angle is dimensionless to pint, but a bare 45 is far more often degrees than radians
+        if dimension not in (None, "") or (unit == "rad" and value != 0):
             raise CaseError(key, f"{value!r} needs a unit, e.g. \"{value} {_example_unit(unit)}\"")
         return float(value)
     ureg = registry()
@@ -53,7 +55,7 @@ def to_si(key: str, value: Any, dimension: str | None, unit: str | None) -> floa
         try:
             quantity = ureg.Quantity(value.strip())
         except Exception as exc:  # pint raises several types for bad strings
-            example = f"1.5 {_example_unit(unit)}" if unit else "2e-4 s"
+            example = "2e-4 s" if unit is None else ("0.5" if unit in ("", "1") else f"1.5 {_example_unit(unit)}")
             raise CaseError(key, f"cannot read {value!r} as a quantity ({type(exc).__name__}); write e.g. \"{example}\"") from None
     else:
         raise CaseError(key, f"expected a number or a quantity string, got {type(value).__name__}")
@@ -84,6 +86,10 @@ def engine_setting(key: str, value: Any) -> Any:
         return value
     if isinstance(value, str) and value.strip().isidentifier():
         return value.strip()
+    try:
+        return float(value)  # a bare number (also as text, from --set or --param): SI
+    except (TypeError, ValueError):
+        pass
     unit = SETTING_UNITS.get(key.rsplit(".", 1)[-1])
     return to_si(key, value, unit, unit)
 
@@ -132,6 +138,11 @@ def build_case(flat: Mapping[str, Any], engines: Mapping[str, Mapping[str, Any]]
     if missing:
         raise CaseError(missing[0], f"missing (a case needs all of: {', '.join(DIMENSIONS)})")
     values = {key: to_si(key, flat[key], *DIMENSIONS[key]) for key in DIMENSIONS}
+    for engine in engines:
+        if engine not in ENGINES:
+            hint = difflib.get_close_matches(engine, list(ENGINES), n=1)
+            raise CaseError(f"engines.{engine}", "no engine of that name" + (f"; did you mean {hint[0]!r}?" if hint else "")
+                            + f"; engines: {', '.join(ENGINES)} (the reference models take no case settings)")
     settings = {engine: {k: engine_setting(f"engines.{engine}.{k}", v) for k, v in table.items()} for engine, table in engines.items()}
     try:
         return Case(**values, name=str(flat.get("name", name)), source=str(flat.get("source", "")), engines=settings)
@@ -143,7 +154,9 @@ def build_case(flat: Mapping[str, Any], engines: Mapping[str, Mapping[str, Any]]
 def read_case_file(path: Path) -> tuple[dict[str, Any], dict[str, dict[str, Any]]]:
     """Parse a case file into (flat keys, engines tables)."""
     try:
-        text = path.read_text()
+        text = path.read_text(encoding="utf-8-sig")
+    except UnicodeDecodeError:
+        raise CaseError("case", f"{path.name} is not a text (UTF-8) TOML file") from None
     except FileNotFoundError:
         raise CaseError("case", f"no case file {str(path)!r}; built-in cases: {', '.join(builtin_cases())}") from None
     except OSError as exc:

@@ -38,6 +38,7 @@ and the ``meta`` fields common to all engines.  Engines import only the problem'
 
 from __future__ import annotations
 
+import importlib.metadata
 import math
 import time
 from array import array
@@ -190,6 +191,14 @@ class StepEngine:
         return outputs
 
 
+def own_version() -> str:
+    """The installed bearing-crosscheck version, recorded with every engine result."""
+    try:
+        return importlib.metadata.version("bearing-crosscheck")
+    except importlib.metadata.PackageNotFoundError:  # a source tree that is not installed
+        return "unknown"
+
+
 def engine_meta(engine: Any, case: Case, settings: Mapping[str, Any], wall: float, t_end: float, sample_dt: float, phase: np.ndarray, grid: np.ndarray) -> dict[str, Any]:
     """The `meta` fields every engine result carries."""
     starts = np.flatnonzero((phase[1:] == "rolling") & (phase[:-1] != "rolling")) + 1
@@ -206,7 +215,7 @@ def engine_meta(engine: Any, case: Case, settings: Mapping[str, Any], wall: floa
         "aligned_parameters": engine.aligned_parameters(case, settings),
         "alignment": engine.alignment_notes(case, **settings),
         "capabilities": vars(engine.run_capabilities(settings)) if hasattr(engine, "run_capabilities") else vars(engine.capabilities),
-        "versions": engine.versions(),
+        "versions": {"bearing-crosscheck": own_version(), **engine.versions()},
         "wall_time": wall,
         "t_end": t_end,
         "sample_dt": sample_dt,

@@ -75,6 +75,19 @@ CLI = [
     (["sweep", "--models", "nosuch", "--param", "mu_kinetic=0.1", "-o", "{out}"], "unknown model"),
     (["sweep", "--models", "coulomb", "--param", "bearing_radius=0.5 in", "-o", "{out}"], "bearing_radius"),
     (["compare", "{truncated}", "{truncated}"], "truncated"),                         # truncated trajectory CSV
+    (["simulate", "viscous", "-o", "{dir}"], "is a directory"),                      # output paths, before the run
+    (["simulate", "viscous", "-o", "{file}/x.csv"], "is a file, not a directory"),
+    (["simulate", "viscous", "--plot", "{out}.xyz"], "expected a file ending in .png"),
+    (["report", "-o", "{file}"], "is a file; give a directory"),
+    (["report", "--jobs", "0", "-o", "{out}"], "--jobs"),
+    (["report", "--wp-t-end", "-1", "-o", "{out}"], "--wp-t-end"),
+    (["report", "--set", "exudyn.dt=0", "-o", "{out}"], "engines.exudyn.dt"),     # engine settings, before the run
+    (["sweep", "--models", "viscous", "--param", "mu_kinetic=0.1", "-o", "{file}"], "is a file"),
+    (["sweep", "--models", "viscous", "--param", "mu_kinetic=0.1", "--t-end", "-1", "-o", "{out}"], "--t-end"),
+    (["check", "--report", "{file}"], "is a file; give a directory"),
+    (["baseline", "-o", "{file}/b.json"], "is a file, not a directory"),
+    (["simulate", "viscous", "--set", "q2_initial=45"], "q2_initial: 45.0 needs a unit"),  # bare angle
+    (["simulate", "exudyn", "--set", "exudynn.dt=1e-4"], "did you mean 'exudyn'"),   # misspelt engine
     (["compare", "{missing}", "{missing}"], "cannot read"),
 ]
 
@@ -99,7 +112,10 @@ def files(tmp_path):
     lines = full.read_text().splitlines()
     truncated = tmp_path / "truncated.csv"
     truncated.write_text("\n".join(lines[: len(lines) // 2]) + "\n")
-    return {"truncated": str(truncated), "missing": str(tmp_path / "missing.csv"), "out": str(tmp_path / "out")}
+    (tmp_path / "a_file").write_text("not a directory")
+    (tmp_path / "a_dir").mkdir()
+    return {"truncated": str(truncated), "missing": str(tmp_path / "missing.csv"), "out": str(tmp_path / "out"),
+            "file": str(tmp_path / "a_file"), "dir": str(tmp_path / "a_dir")}
 
 
 @pytest.mark.parametrize(("argv", "text"), CLI, ids=[" ".join(a[:4]) for a, _ in CLI])

@@ -135,6 +135,23 @@ def test_contact_loss_is_reported_not_integrated_through(paper):
         coulomb.simulate(paper.with_values(q2_initial=np.radians(170.0), q1_initial=np.radians(170.0)), t_end=1.0)
 
 
+@pytest.mark.parametrize("values, t_loss, entered", [
+    # the leftover-slip projection on entering rolling turns N = +0.0012 N into -0.0015 N
+    (dict(journal_radius=0.0390208, bearing_radius=0.0481647, arm_length=0.7726897, weight=209.96428, centroidal_inertia=0.3026273,
+          mu_kinetic=0.0114845, mu_static=0.0916962, eps_roll=0.000252, eps_slip=0.0018336, q2_initial=-1.0277179,
+          q2dot_initial=0.0525292, q1_initial=-0.2150798, q1dot_initial=4.7482225), 0.06517, "transition"),
+    # rolling ends with N = +4.85 N, but the transition's N is negative for either friction direction
+    (dict(journal_radius=0.0260740, bearing_radius=0.0274162, arm_length=0.6726491, weight=12.848813, centroidal_inertia=0.0258559,
+          mu_kinetic=0.5896538, mu_static=0.6106534, q2_initial=1.3767213), 0.08777, "transition"),
+])
+def test_contact_loss_on_entering_a_mode_stops_the_run(paper, values, t_loss, entered):
+    # an event function that starts beyond its zero never fires, so each mode's N is checked as
+    # it starts; found by a stress test (the runs went on with N < 0 and ended with status 0)
+    tr = coulomb.simulate(paper.with_values(**values), t_end=1.0)
+    assert tr.meta["status"] == 1 and f"on entering {entered}" in tr.meta["message"]
+    assert tr.t[-1] == pytest.approx(t_loss, abs=1e-4) and tr.normal_force[-1] <= 0 < tr.normal_force[-3]
+
+
 def test_painleve_paradox_is_reported_not_integrated_through(paper):
     # mu_k = 0.375 with a light J: the sliding equations are singular where
     # J + m L^2 sin^2 d - mu_k m L |sin d (L cos d - r)| = 0 (EQUATIONS.md, choice 7).  Both
@@ -156,6 +173,18 @@ def test_painleve_paradox_is_reported_not_integrated_through(paper):
     d = np.linspace(-np.pi, np.pi, 3601)
     p = np.concatenate([coulomb.params(paper), [0.0] * 4])
     assert min(coulomb.painleve_ratio(0.0, x, s, p) for x in d for s in (-1.0, 1.0)) > 0.78  # 0.790 at its least
+
+
+@pytest.mark.slow
+def test_brief_rolling_entries_are_found_on_a_long_run(paper):
+    # after ~30 s the paper's pendulum sticks and slips every chatter cycle; a slip that dips
+    # below eps1 and back within one solver step (~1.7e-4 s) is found by the sub-step checks
+    # at the default event_resolution (3e-5 s) as at 1e-5 s: the same events, the same end state
+    # (at 1e-4 s, 40 of 10 082 events were missed and q2(60 s) was 1.7e-5 rad off)
+    default = coulomb.simulate(paper, t_end=60.0, sample_dt=None)
+    fine = coulomb.simulate(paper, t_end=60.0, sample_dt=None, event_resolution=1e-5)
+    assert len(default.meta["events"]) == len(fine.meta["events"]) > 10_000
+    assert abs(default.q2[-1] - fine.q2[-1]) < 1e-9
 
 
 def test_zeno_guard(paper):

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from analytic import dahl, friction_circle, viscous
-from analytic.errors import SimulationError
+from analytic.errors import CaseError, SimulationError
 
 MODELS = {
     "dahl": dahl.simulate,
@@ -121,3 +121,22 @@ def test_solver_points_output_past_buffer_growth(paper):
     tr = dahl.simulate(paper, t_end=300.0, sample_dt=None)
     assert np.all(np.diff(tr.t) >= 0) and tr.t[-1] == 300.0
     assert len(tr) == tr.meta["solver"]["n_steps"] + len(tr.meta["events"]) + 1
+
+
+@pytest.mark.parametrize("name", list(MODELS))
+@pytest.mark.parametrize("kw, field", [({"atol": float("nan")}, "atol"), ({"atol": 0.0}, "atol"), ({"atol": -1e-6}, "atol"),
+                                       ({"rtol": 0.0}, "rtol")])
+def test_bad_solver_options_are_one_line_case_errors(paper, name, kw, field):
+    # a NaN atol used to make the step-size loop run for ever, 0 to divide by zero inside numba
+    with pytest.raises(CaseError) as info:
+        MODELS[name](paper, t_end=0.5, **kw)
+    assert info.value.field == field
+
+
+@pytest.mark.parametrize("name", list(MODELS))
+def test_a_vanishing_swing_and_progress(paper, name):
+    # q2(0) = 4e-162 rad: every error estimate underflows (it was a ZeroDivisionError in numba)
+    assert np.all(np.isfinite(MODELS[name](paper.with_values(q2_initial=3.9e-162), t_end=0.2).q2))
+    seen = []
+    MODELS[name](paper, t_end=2.0, progress=lambda t, t_end: seen.append(t))
+    assert seen and seen == sorted(seen) and seen[-1] == 2.0

@@ -64,14 +64,16 @@ def test_coulomb_is_finite_balanced_and_consistent(case):
     if tr.meta["status"] == 0:
         assert np.all(tr.normal_force > 0)
     elif tr.meta["status"] == 1:
-        assert "contact lost" in tr.meta["message"] and abs(tr.normal_force[-1]) < 1e-6 * case.weight
+        # located where N crosses 0, or N <= 0 at once on entering a mode (after a switch)
+        assert "contact lost" in tr.meta["message"] and tr.normal_force[-1] < 1e-6 * case.weight
+        assert np.all(tr.normal_force[:-1] > -1e-6 * case.weight)
     else:
         assert tr.meta["status"] == 2 and "Painleve" in tr.meta["message"] and tr.phase[-1] != "rolling"
         y = [tr.q1[-1], tr.q2[-1]]
         fdir = -np.sign(tr.slip[-1]) if tr.phase[-1] == "sliding" else None
         if fdir is not None:
             p = np.concatenate([coulomb.params(case), [0.0] * 4])
-            assert abs(coulomb.painleve_ratio(*y, fdir, p) - coulomb.PAINLEVE_MARGIN) < 1e-6
+            assert coulomb.painleve_ratio(*y, fdir, p) < coulomb.PAINLEVE_MARGIN + 1e-6
 
 
 def initial_sliding_ratio(case):

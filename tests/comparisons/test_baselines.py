@@ -182,6 +182,16 @@ def committed_copy(tmp_path):
     (lambda p: (baselines.curves_dir(p) / "exudyn.csv.gz").write_bytes(b"\x1f\x8b\x08\x00garbage"), "exudyn.csv.gz: damaged"),
     (lambda p: (baselines.curves_dir(p) / "exudyn.csv.gz").unlink(), "exudyn.csv.gz: missing"),
     (lambda p: p.unlink(), "no such baseline"),
+    # edited and re-signed: every entry the check reads is type-checked, not only present
+    (lambda p: _rewrite(p, lambda d: d.update(t_end="15 s"), fix_checksum=True), "invalid entry 't_end'"),
+    (lambda p: _rewrite(p, lambda d: d.update(engines=[]), fix_checksum=True), "invalid entry 'engines'"),
+    (lambda p: _rewrite(p, lambda d: d["engines"]["exudyn"].update(versions=None), fix_checksum=True), "engines.exudyn.versions"),
+    (lambda p: _rewrite(p, lambda d: d["engines"]["exudyn"].update(swing_ends=None), fix_checksum=True), "engines.exudyn.swing_ends"),
+    (lambda p: _rewrite(p, lambda d: d["engines"]["exudyn"].update(metrics=[]), fix_checksum=True), "engines.exudyn.metrics"),
+    (lambda p: _rewrite(p, lambda d: d["engines"]["exudyn"]["drift_tolerances"]["curve_time"].update(value="x"), fix_checksum=True),
+     "engines.exudyn.drift_tolerances.curve_time"),
+    (lambda p: _rewrite(p, lambda d: d["engines"]["exudyn"]["curves"].update(file="../../etc/passwd"), fix_checksum=True),
+     "engines.exudyn.curves"),
 ])
 def test_a_broken_baseline_is_rejected(committed_copy, damage, text, capsys):
     damage(committed_copy)

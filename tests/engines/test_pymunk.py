@@ -178,7 +178,7 @@ def test_settings_and_meta():
     # a wide clearance: the sagitta rule asks for 7 sides (R = 1.3 r), the ring takes its least, 8
     assert PymunkRing().default_settings(CASE.with_values(bearing_radius=1.3 * CASE.journal_radius))["segments"] == 8
     tr = PymunkRing().simulate(CASE, 0.01, segments=32, iterations=5)
-    assert tr.meta["settings"]["segments"] == 32 and tr.meta["versions"].keys() == {"pymunk", "chipmunk", "numpy", "python"}
+    assert tr.meta["settings"]["segments"] == 32 and tr.meta["versions"].keys() == {"bearing-crosscheck", "pymunk", "chipmunk", "numpy", "python"}
     assert tr.meta["aligned_parameters"]["collision_slop"] == pytest.approx(1e-3 * CASE.clearance)
     assert tr.meta["stick_threshold"] == tr.meta["settings"]["stick_speed"] == pytest.approx(1e-3 * CASE.gravity * 1e-4)
     assert "32-gon" in tr.meta["alignment"][-1]  # the notes follow the settings of the run
