@@ -182,6 +182,21 @@ def cmd_compare(args) -> int:
         raise BearingError(f"compare: {exc}") from None
     width = max(len(m.name) for m in result.metrics)
     print(f"{test.source} against {ref.source} on case {case.name!r}")
+    for tr in (ref, test):
+        versions = ", ".join(f"{k} {v}" for k, v in sorted(tr.meta.get("versions", {}).items())) or "not recorded"
+        print(f"  {tr.meta.get('model', '?')} ({tr.source}): {versions}")
+    try:
+        other = Case.from_dict(test.meta["case"]).physical()
+    except (KeyError, TypeError, BearingError):
+        other = None
+    differ = [k for k, v in case.physical().items() if other is not None and other[k] != v]
+    if other is None or differ:
+        print("  warning: the two runs are not of the same case"
+              + (f" ({', '.join(f'{k}: {case.physical()[k]:g} vs {other[k]:g}' for k in differ)})" if differ else
+                 f" ({args.test} records none)"))
+    if abs(ref.t[-1] - test.t[-1]) > 1e-9:
+        print(f"  note: compared over the common span, 0 to {min(ref.t[-1], test.t[-1]):g} s "
+              f"(the runs end at {ref.t[-1]:g} s and {test.t[-1]:g} s)")
     for m in result.metrics:
         verdict = {True: "pass", False: "FAIL", None: ""}[m.passed]
         value = "n/a" if m.value is None else f"{m.value:.4g}"
@@ -433,6 +448,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # the reader went away (`| head`): stop quietly, as other command-line tools do
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141
 
 
 if __name__ == "__main__":

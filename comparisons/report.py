@@ -925,6 +925,7 @@ class ProgressPrinter:
         self.done = 0
         self.running: dict[str, str] = {}
         self.quarters: dict[str, int] = {}
+        self.numbers: dict[str, int] = {}  # a run keeps the number it started with
         self.started = 0
 
     def __call__(self, event: str, run, info) -> None:
@@ -934,6 +935,7 @@ class ProgressPrinter:
             return
         if event == "start":
             self.started += 1
+            self.numbers[run.key] = self.started
             self.running[run.key] = "starting"
             if not self.tty:
                 self._line(f"[{self.started:>2}/{self.total or '?'}] {run.label or run.key}: started")
@@ -949,7 +951,9 @@ class ProgressPrinter:
             self.running.pop(run.key, None)
             o = info["outcome"]
             extra = "" if o.status == "ok" else f" {o.status.upper()}: {o.message}"
-            self._line(f"[{self.done:>2}/{self.total or '?'}] {run.label or run.key}: {o.status} in {o.wall_time:.1f} s{extra}")
+            number = self.numbers.get(run.key, self.done)
+            self._line(f"[{number:>2}/{self.total or '?'}] {run.label or run.key}: {o.status} in {o.wall_time:.1f} s{extra} "
+                       f"({self.done} of {self.total or '?'} done)")
         if self.tty:
             status = " | ".join(v for v in self.running.values() if v != "starting")
             self.stream.write("\r\033[K" + f"running: {status}"[: 200])

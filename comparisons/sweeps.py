@@ -21,6 +21,7 @@ import json
 import math
 import multiprocessing as mp
 import os
+import sys
 import time
 from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
@@ -52,9 +53,26 @@ class SweepTask:
 
     @property
     def task_id(self) -> str:
-        """Stable id from the task's content (not from where or when it runs)."""
-        blob = json.dumps([self.model, self.overrides, self.case, self.t_end, self.options], sort_keys=True)
+        """Stable id from the task's content and the software that runs it (not from where or
+        when it runs): an engine or library update runs the task again instead of reusing it."""
+        blob = json.dumps([self.model, self.overrides, self.case, self.t_end, self.options, software(self.model)], sort_keys=True)
         return hashlib.sha256(blob.encode()).hexdigest()[:16]
+
+
+def software(model: str) -> dict[str, str]:
+    """The installed versions a model's results depend on (read from package metadata, no import)."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    from engines import REQUIRES
+
+    names = ["bearing-crosscheck", "numpy"] + ([REQUIRES[model][0]] if model in REQUIRES else ["scipy", "numba"])
+    out = {}
+    for name in names:
+        try:
+            out[name] = version(name)
+        except PackageNotFoundError:
+            out[name] = "not installed"
+    return out
 
 
 def parse_param(spec: str) -> tuple[str, list[str]]:
@@ -163,8 +181,10 @@ def run_task(task: SweepTask, out_dir: str | None = None) -> dict[str, Any]:
     if isinstance(out, RunFailure):
         row.update({k: None for k in METRIC_COLUMNS}, status="failed", error=f"{out.kind}: {out.message}")
     else:
-        row.update({"status": "ok" if out.meta.get("status", 0) == 0 else "stopped", "error": out.meta.get("message", "")},
+        stopped = out.meta.get("status", 0) != 0
+        row.update({"status": "stopped" if stopped else "ok", "error": out.meta.get("message", "") if stopped else ""},
                    **{k: _round(v) for k, v in task_metrics(case, out).items()})
+        row["versions"] = "; ".join(f"{k} {v}" for k, v in sorted(out.meta.get("versions", {}).items()))
         if out_dir is not None:
             out.to_csv(Path(out_dir) / "trajectories" / f"{task.task_id}.csv.gz")
     row["wall_time_s"] = time.perf_counter() - wall0
@@ -226,7 +246,7 @@ def run_sweep(tasks: Sequence[SweepTask], out_dir: str | Path, executor: Executo
 
         futures = {ex.submit(run_task, t, str(out)): t for t in todo}  # before the bar's thread starts
         bar = tqdm(total=len(tasks), initial=len(tasks) - len(todo), desc="sweep", unit="task", disable=not progress or None)
-        failures = 0
+        failures, finished = 0, len(tasks) - len(todo)
         try:
             for fut in as_completed(futures):
                 task = futures[fut]
@@ -238,9 +258,14 @@ def run_sweep(tasks: Sequence[SweepTask], out_dir: str | Path, executor: Executo
                            "error": f"worker: {type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''}"}
                     atomic_write(out / "tasks" / f"{task.task_id}.json", json.dumps(row, sort_keys=True))
                 failures += row["status"] == "failed"
+                finished += 1
                 rows[task.task_id] = row
                 bar.update(1)
                 bar.set_postfix(failed=failures)
+                if progress and bar.disable:  # not a terminal (a CI log): one line per task instead of the bar
+                    given = ", ".join(f"{k}={v}" for k, v in task.overrides)
+                    print(f"[{finished}/{len(tasks)}] {task.model} {given}: {row['status']}"
+                          + (f" ({row['error']})" if row.get("error") else ""), file=sys.stderr, flush=True)
         finally:
             bar.close()
             if close is not None:
@@ -253,8 +278,8 @@ def run_sweep(tasks: Sequence[SweepTask], out_dir: str | Path, executor: Executo
 
 
 def table_columns(rows: Iterable[Mapping[str, Any]]) -> list[str]:
-    params = sorted({k for r in rows for k in r} - set(METRIC_COLUMNS) - {"task_id", "model", "wall_time_s"})
-    return ["task_id", "model", *params, *METRIC_COLUMNS]
+    params = sorted({k for r in rows for k in r} - set(METRIC_COLUMNS) - {"task_id", "model", "wall_time_s", "versions"})
+    return ["task_id", "model", *params, *METRIC_COLUMNS, "versions"]
 
 
 def write_table(rows: Sequence[Mapping[str, Any]], out: Path) -> None:
@@ -271,9 +296,20 @@ def write_table(rows: Sequence[Mapping[str, Any]], out: Path) -> None:
 
 def summary_figure(rows: Sequence[Mapping[str, Any]], param: str, path: Path) -> None:
     """Each metric against one swept parameter, a line per model (other parameters: first value)."""
-    from . import plotting
-    from .units import to_si
+    from analytic.case import DIMENSIONS
+    from engines.base import SETTING_UNITS
 
+    from . import plotting
+    from .units import engine_setting, to_si
+
+    if "." in param:
+        unit = SETTING_UNITS.get(param.split(".", 1)[1])
+        value_of = lambda v: engine_setting(f"engines.{param}", v)  # noqa: E731
+    else:
+        unit = DIMENSIONS[param][1] if param in DIMENSIONS else None
+        value_of = lambda v: to_si(param, v, *DIMENSIONS[param]) if param in DIMENSIONS else float(v)  # noqa: E731
+    labels = sorted({str(r[param]) for r in rows})
+    numeric = all(isinstance(value_of(v), float) for v in labels)
     metrics_shown = ("mean_rolling_per_swing_end_ms", "total_rolling_s", "q1_frequency_hz", "final_amplitude_deg")
     import matplotlib.pyplot as plt
 
@@ -282,7 +318,8 @@ def summary_figure(rows: Sequence[Mapping[str, Any]], param: str, path: Path) ->
         pts = [r for r in rows if r["model"] == model and r["status"] != "failed"]
         if not pts:
             continue
-        xs = [to_si(param, r[param], None, None) if isinstance(r[param], str) else float(r[param]) for r in pts]
+        # numbers on their axis (SI), words (an engine's friction_model, ...) as categories
+        xs = [value_of(r[param]) if numeric else labels.index(str(r[param])) for r in pts]
         order = np.argsort(xs)
         for ax, m in zip(axes, metrics_shown):
             ys = [pts[i][m] for i in order]
@@ -293,7 +330,9 @@ def summary_figure(rows: Sequence[Mapping[str, Any]], param: str, path: Path) ->
         ax.grid(alpha=0.3)
     if axes[0].get_legend_handles_labels()[0]:
         axes[0].legend(fontsize=8)
-    axes[-1].set_xlabel(f"{param} (SI)")
+    if not numeric:
+        axes[-1].set_xticks(range(len(labels)), labels)
+    axes[-1].set_xlabel(param + (f" ({unit})" if numeric and unit not in (None, "", "1") else ""))
     fig.suptitle(f"sweep over {param}")
     fig.tight_layout()
     plotting.save(fig, path)

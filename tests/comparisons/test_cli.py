@@ -44,3 +44,16 @@ def test_console_script_entry_point():
     out = subprocess.run([sys.executable, "-m", "comparisons.cli", "simulate", "viscous", "--t-end", "-3"],
                          capture_output=True, text=True)
     assert out.returncode == 2 and "Traceback" not in out.stderr
+
+
+def test_compare_names_versions_and_a_case_mismatch(tmp_path, capsys):
+    a, b = tmp_path / "a.csv", tmp_path / "b.csv"
+    assert main(["simulate", "viscous", "--t-end", "1", "-o", str(a)]) == 0
+    assert main(["simulate", "viscous", "--t-end", "0.8", "--set", "bearing_radius=1.05 in", "-o", str(b)]) == 0
+    capsys.readouterr()
+    main(["compare", str(a), str(a)])
+    same = capsys.readouterr().out
+    assert "numpy" in same and "warning" not in same and "common span" not in same
+    main(["compare", str(a), str(b)])
+    out = capsys.readouterr().out
+    assert "warning: the two runs are not of the same case (bearing_radius" in out and "0 to 0.8 s" in out

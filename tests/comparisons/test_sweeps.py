@@ -82,3 +82,18 @@ def test_bad_input_fails_before_any_run(tmp_path):
         sweeps.run_sweep(sweeps.design(["coulmb"], {"mu_kinetic": ["0.1"]}), tmp_path, executor=CountingExecutor())
     with pytest.raises(CaseError, match="^bearing_radius"):
         sweeps.run_sweep(sweeps.design(["coulomb"], {"bearing_radius": ["0.5 in"]}), tmp_path, executor=CountingExecutor())
+
+
+def test_engine_settings_words_and_versions(tmp_path, monkeypatch, capsys):
+    pytest.importorskip("exudyn")
+    tasks = sweeps.design(["exudyn-stiction"], {"exudyn-stiction.friction_model": ["switch", "bristle"]}, t_end=0.2)
+    rows = sweeps.run_sweep(tasks, tmp_path, progress=True)  # stderr is not a terminal here: a line per task
+    assert [r["status"] for r in rows] == ["ok", "ok"] and all(r["error"] == "" for r in rows)
+    assert all("exudyn 1." in r["versions"] and "bearing-crosscheck" in r["versions"] for r in rows)
+    assert "versions" in (tmp_path / "sweep.csv").read_text().splitlines()[0]
+    assert (tmp_path / "figures" / "exudyn-stiction.friction_model.png").stat().st_size > 0
+    assert capsys.readouterr().err.count("exudyn-stiction.friction_model=") == 2
+    # an engine update is a new task, not a reused result
+    before = tasks[0].task_id
+    monkeypatch.setattr(sweeps, "software", lambda model: {"exudyn": "99"})
+    assert tasks[0].task_id != before
