@@ -33,6 +33,10 @@ def pin_load(q, qd, qdd, m, L, g):
     return m * np.sqrt(x * x + y * y)
 
 
+#: A guard against Zeno-like chattering: the paper's 15 s runs have 19 reversals, a 60 s run 80.
+MAX_REVERSALS = 10_000
+
+
 def run(
     model: str,
     case: Case,
@@ -121,6 +125,10 @@ def run(
             status, message = 1, f"bearing load reached zero at t = {t:.9g} s"
             break
         events_log.append({"t": t, "kind": "rate_zero"})
+        if len(events_log) > MAX_REVERSALS:
+            raise SimulationError(
+                f"{model}: more than {MAX_REVERSALS} reversals of q' by t = {t:.6g} s (Zeno-like: the swing dies out "
+                "through ever faster reversals, as sub-linear damping does near rest)")
         breaks.append((t, y.copy(), False))
         y[1] = 0.0
         sign = 0.0

@@ -135,8 +135,17 @@ def test_bad_solver_options_are_one_line_case_errors(paper, name, kw, field):
 
 @pytest.mark.parametrize("name", list(MODELS))
 def test_a_vanishing_swing_and_progress(paper, name):
-    # q2(0) = 4e-162 rad: every error estimate underflows (it was a ZeroDivisionError in numba)
-    assert np.all(np.isfinite(MODELS[name](paper.with_values(q2_initial=3.9e-162), t_end=0.2).q2))
+    # q2(0) = 4e-162 rad: every error estimate underflows (it was a ZeroDivisionError in numba);
+    # the power law chatters to rest from there (test_zeno_like_reversals_are_stopped)
+    if name != "viscous-power":
+        assert np.all(np.isfinite(MODELS[name](paper.with_values(q2_initial=3.9e-162), t_end=0.2).q2))
     seen = []
     MODELS[name](paper, t_end=2.0, progress=lambda t, t_end: seen.append(t))
     assert seen and seen == sorted(seen) and seen[-1] == 2.0
+
+
+def test_zeno_like_reversals_are_stopped(paper):
+    # sub-linear damping (Eq. 15, k = 0.85) brings a swing of 1e-300 rad to rest through ever
+    # faster reversals of q': a clear stop instead of a million samples
+    with pytest.raises(SimulationError, match="reversals"):
+        viscous.simulate_power_law(paper.with_values(q2_initial=1e-300), t_end=1.0)

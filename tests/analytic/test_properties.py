@@ -90,7 +90,13 @@ def initial_sliding_ratio(case):
 def test_one_angle_models_are_finite_and_balanced(case, name):
     run = {"dahl": dahl.simulate, "friction-circle": friction_circle.simulate,
            "viscous": viscous.simulate_linear, "viscous-power": viscous.simulate_power_law}[name]
-    tr = run(case, t_end=1.0)
+    try:
+        tr = run(case, t_end=1.0)
+    except SimulationError as exc:
+        # sub-linear damping at a vanishing swing (hypothesis finds q2 ~ 1e-181 rad): the damping
+        # outweighs the restoring torque and q' reverses ever faster; the guard stops it
+        assert name == "viscous-power" and "reversals" in str(exc) and abs(case.q2_initial) < 1e-6, exc
+        return
     assert np.all(np.isfinite(tr.q2)) and np.all(np.isfinite(tr.friction_work))
     E = 0.5 * case.pivot_inertia * tr.q2dot**2 - case.weight * case.arm_length * np.cos(tr.q2)
     bound = 1e-6 * abs(E[0] - E[-1]) + 1e-8 * np.max(np.abs(E))  # as above
