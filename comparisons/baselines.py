@@ -225,16 +225,13 @@ def _events(tr: Trajectory) -> dict[str, list[float]]:
 def engine_package(name: str) -> dict[str, str]:
     """The engine's Python package: name, installed version and the file it is imported from
     (so a run in an isolated layer can prove it used the layer's version)."""
-    import importlib.metadata
     import importlib.util
 
+    from analytic.model_run import library_versions
     from engines import REQUIRES
 
     package = REQUIRES.get(name, (name, ""))[0]
-    try:
-        version = importlib.metadata.version(package)
-    except importlib.metadata.PackageNotFoundError:
-        version = "not installed"
+    version = library_versions(package)[package]
     spec = importlib.util.find_spec(package)
     return {"name": package, "version": version, "file": str(Path(spec.origin).resolve()) if spec and spec.origin else ""}
 

@@ -61,18 +61,10 @@ class SweepTask:
 
 def software(model: str) -> dict[str, str]:
     """The installed versions a model's results depend on (read from package metadata, no import)."""
-    from importlib.metadata import PackageNotFoundError, version
-
+    from analytic.model_run import library_versions
     from engines import REQUIRES
 
-    names = ["bearing-crosscheck", "numpy"] + ([REQUIRES[model][0]] if model in REQUIRES else ["scipy", "numba"])
-    out = {}
-    for name in names:
-        try:
-            out[name] = version(name)
-        except PackageNotFoundError:
-            out[name] = "not installed"
-    return out
+    return library_versions("bearing-crosscheck", "numpy", *([REQUIRES[model][0]] if model in REQUIRES else ["scipy", "numba"]))
 
 
 def parse_param(spec: str) -> tuple[str, list[str]]:
@@ -302,12 +294,16 @@ def summary_figure(rows: Sequence[Mapping[str, Any]], param: str, path: Path) ->
     from . import plotting
     from .units import engine_setting, to_si
 
-    if "." in param:
-        unit = SETTING_UNITS.get(param.split(".", 1)[1])
-        value_of = lambda v: engine_setting(f"engines.{param}", v)  # noqa: E731
-    else:
-        unit = DIMENSIONS[param][1] if param in DIMENSIONS else None
-        value_of = lambda v: to_si(param, v, *DIMENSIONS[param]) if param in DIMENSIONS else float(v)  # noqa: E731
+    setting = "." in param
+    unit = SETTING_UNITS.get(param.split(".", 1)[1]) if setting else DIMENSIONS.get(param, (None, None))[1]
+
+    def value_of(v: Any) -> Any:
+        """The SI value of a case key; an engine setting as the engine gets it (a number, or a word);
+        anything else (the case's name) as text."""
+        if setting:
+            return engine_setting(f"engines.{param}", v)
+        return to_si(param, v, *DIMENSIONS[param]) if param in DIMENSIONS else str(v)
+
     labels = sorted({str(r[param]) for r in rows})
     numeric = all(isinstance(value_of(v), float) for v in labels)
     metrics_shown = ("mean_rolling_per_swing_end_ms", "total_rolling_s", "q1_frequency_hz", "final_amplitude_deg")

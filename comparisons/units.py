@@ -82,7 +82,7 @@ def engine_setting(key: str, value: Any) -> Any:
     """An engine setting (`key` = ``engines.<engine>.<setting>``): a quantity to SI in the unit
     `engines.base.SETTING_UNITS` gives, a plain number as SI; booleans and words (``true``,
     ``bristle``) as given, for the engine to check against the type of its default."""
-    if isinstance(value, bool) or isinstance(value, (int, float)):
+    if isinstance(value, (bool, int, float)):
         return value
     if isinstance(value, str) and value.strip().isidentifier():
         return value.strip()

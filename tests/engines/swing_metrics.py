@@ -16,9 +16,29 @@ array([-51.6 ,  45.87])
 
 from __future__ import annotations
 
+from typing import Any, Mapping
+
 import numpy as np
 
+from analytic.case import Case
 from analytic.trajectory import Trajectory
+
+
+def runs_against_reference(runs: Mapping[str, tuple[Any, Mapping[str, Any]]], case: Case,
+                           t_end: float) -> dict[str, tuple[Trajectory, Trajectory]]:
+    """{key: (engine trajectory, Coulomb reference on the engine's aligned case)} for
+    ``runs = {key: (engine, overrides)}``; runs with the same aligned case share one reference."""
+    from analytic import coulomb
+
+    refs: dict[tuple, Trajectory] = {}
+    out = {}
+    for key, (engine, overrides) in runs.items():
+        aligned = engine.aligned_case(case, **overrides)
+        physics = tuple(sorted(aligned.physical().items()))
+        if physics not in refs:
+            refs[physics] = coulomb.simulate(aligned, t_end)
+        out[key] = engine.simulate(case, t_end, **overrides), refs[physics]
+    return out
 
 
 def half_swings(tr: Trajectory) -> list[tuple[int, int]]:

@@ -16,14 +16,13 @@ import pytest
 
 pytest.importorskip("exudyn")
 
-from analytic import coulomb  # noqa: E402
 from analytic.case import PAPER_SI, Case  # noqa: E402
 from analytic.errors import CaseError, SimulationError  # noqa: E402
 from engines import ENGINES  # noqa: E402
 from engines.base import sample_grid  # noqa: E402
 from engines.exudyn_adapter import ExudynHollowSphere, ExudynStiction  # noqa: E402
 
-from tests.engines.swing_metrics import amplitude_errors, sliding_q1_frequencies, sticking_at_swing_ends, swing_ends  # noqa: E402
+from tests.engines.swing_metrics import amplitude_errors, runs_against_reference, sliding_q1_frequencies, sticking_at_swing_ends, swing_ends  # noqa: E402
 
 CASE = Case(**PAPER_SI, name="paper")
 T_END = 10.0
@@ -43,15 +42,7 @@ def stick_bounds(tr, window: float = 0.02) -> np.ndarray:
 @pytest.fixture(scope="module")
 def runs():
     """(engine trajectory, reference on the engine's aligned case) per engine, 10 s."""
-    refs: dict = {}
-    out = {}
-    for name, cls in ADAPTERS.items():
-        engine = cls()
-        aligned = engine.aligned_case(CASE)
-        if aligned.mu_static not in refs:  # the only value alignment changes
-            refs[aligned.mu_static] = coulomb.simulate(aligned, T_END, sample_dt=1e-4)
-        out[name] = engine.simulate(CASE, T_END), refs[aligned.mu_static]
-    return out
+    return runs_against_reference({name: (cls(), {}) for name, cls in ADAPTERS.items()}, CASE, T_END)
 
 
 def test_registered_names():

@@ -21,7 +21,7 @@ from analytic.errors import CaseError, SimulationError  # noqa: E402
 from engines import ENGINES  # noqa: E402
 from engines.pymunk_adapter import PymunkRing, PymunkTangent  # noqa: E402
 
-from tests.engines.swing_metrics import amplitude_errors, slow_q1_error, sliding_q1_frequencies, sticking_at_swing_ends  # noqa: E402
+from tests.engines.swing_metrics import amplitude_errors, runs_against_reference, slow_q1_error, sliding_q1_frequencies, sticking_at_swing_ends  # noqa: E402
 
 CASE = Case(**PAPER_SI, name="paper")
 T_END = 10.0
@@ -35,15 +35,7 @@ RUNS = {
 @pytest.fixture(scope="module")
 def runs():
     """(engine trajectory, reference on the engine's aligned case) per run, 10 s."""
-    refs: dict = {}
-    out = {}
-    for key, (cls, overrides) in RUNS.items():
-        engine = cls()
-        aligned = engine.aligned_case(CASE, **overrides)
-        if aligned.mu_static not in refs:  # the only value alignment changes
-            refs[aligned.mu_static] = coulomb.simulate(aligned, T_END)
-        out[key] = engine.simulate(CASE, T_END, **overrides), refs[aligned.mu_static]
-    return out
+    return runs_against_reference({key: (cls(), overrides) for key, (cls, overrides) in RUNS.items()}, CASE, T_END)
 
 
 @pytest.mark.parametrize("key", RUNS)
