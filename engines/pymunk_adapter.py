@@ -240,8 +240,8 @@ class _JournalInBore(StepEngine):
         N: the contact is the only force on the journal besides gravity, so its impulse over
         the step is m dv - m g dt; N is its inward radial component over dt."""
         case, dt = self._case, self._dt
-        x, y, _, _, w, a, dvx, dvy = records.T
-        rho, q1dot, slip = _contact_kinematics(np, case, *records.T[:6])
+        x, y, vx, vy, w, a, dvx, dvy = records.T
+        rho, q1dot, slip = _contact_kinematics(np, case, x, y, *_centre_velocity(np, case, vx, vy, w, a), w)
         normal = -case.mass * (dvx * x + (dvy + case.gravity * dt) * y) / (rho * dt)
         c = case.clearance
         depth = rho - c
@@ -266,14 +266,16 @@ def _body_values(body: pymunk.Body) -> tuple[float, float, float, float, float, 
     return x, y, vx, vy, body.angular_velocity, body.angle
 
 
-def _contact_kinematics(xp: Any, case: Case, x, y, vx, vy, w, a):
-    """|OO'|, q1' and slip from the body values, with `xp` = math (numbers) or numpy (arrays).
-
-    The velocity of O' is that of B* plus w x (O' - B*); q1' and slip are the velocities of O'
-    and of the journal's material point at C along the tangent a2 = (-y, x) / |OO'|
-    (slip = rho q1' + r q2', rho = |OO'|)."""
+def _centre_velocity(xp: Any, case: Case, vx, vy, w, a):
+    """The velocity of O', that of B* plus w x (O' - B*), with `xp` = math (numbers) or numpy (arrays)."""
     wL = w * case.arm_length
-    ux, uy = vx - wL * xp.cos(a), vy - wL * xp.sin(a)
+    return vx - wL * xp.cos(a), vy - wL * xp.sin(a)
+
+
+def _contact_kinematics(xp: Any, case: Case, x, y, ux, uy, w):
+    """|OO'|, q1' and slip from O' = (x, y), its velocity u and the angular velocity w: the
+    velocities of O' and of the journal's material point at C along the tangent
+    a2 = (-y, x) / |OO'| (slip = rho q1' + r q2', rho = |OO'|)."""
     rho = xp.hypot(x, y)
     along = (uy * x - ux * y) / rho
     return rho, along / rho, along + w * case.journal_radius
@@ -390,11 +392,10 @@ class PymunkTangent(_JournalInBore):
 
     def _before_step(self, x: float, y: float, vx: float, vy: float, w: float, a: float, dt: float) -> None:
         """Turn the bore to the journal centre's direction at x + u dt; switch the friction."""
-        wL = w * self._case.arm_length
-        ux, uy = vx - wL * math.cos(a), vy - wL * math.sin(a)  # the velocity of O'
+        ux, uy = _centre_velocity(math, self._case, vx, vy, w, a)
         self._bore.angle = math.atan2(x + ux * dt, -(y + uy * dt))
         if self._switch:
-            stuck = abs(_contact_kinematics(math, self._case, x, y, vx, vy, w, a)[2]) < self._stick_speed
+            stuck = abs(_contact_kinematics(math, self._case, x, y, ux, uy, w)[2]) < self._stick_speed
             mu = self._case.mu_static if stuck else self._case.mu_kinetic
             if mu != self._mu:
                 self._journal.friction = self._mu = mu
