@@ -1,14 +1,24 @@
 """The reference: the paper's friction models (Banerjee & Kane, Eqs. 2-17) and the problem's types.
 
-`Case`, `Trajectory` and the error types are the problem definition that engines and the
-harness share; the model modules hold the equations.  `MODELS` lists the models by
-name as ``"module:function"`` strings, resolved lazily by ``comparisons.registry``.
+Layers, each importing only those below it (import-linter holds them, ``pyproject.toml``):
+
+* the problem's types, shared with the engines and the harness: `Case` (``case``),
+  `Trajectory` (``trajectory``) and the error types (``errors``);
+* ``equations``: one module per model, compiled right-hand sides and event functions;
+* ``solver``: the compiled DOP853 with dense output and event location, and its dispatch
+  to the equations by model kind;
+* ``runners``: each model's run, equations and solver joined into a `Trajectory`.
+
+``derivation`` (sympy, test-only) derives the equations again; ``EQUATIONS.md`` lists the
+corrections to the printed ones.  `MODELS` lists the runnable models by name, each as
+``("module:function", description)``, resolved lazily by ``comparisons.run.registry``.
 """
 
 from __future__ import annotations
 
 import hashlib
 import os
+import sys
 from pathlib import Path
 
 from .case import Case
@@ -16,33 +26,40 @@ from .errors import BearingError, CaseError, ContactLost, EngineUnavailable, Sim
 from .trajectory import Trajectory
 
 
-def _numba_cache_dir() -> str:
+def _numba_cache_dir(root: Path | None = None) -> str:
     """A cache directory keyed by the source of this package.
 
     numba invalidates a cached function only when its own file changes, not when a
     function it calls (in another module) does; keying the directory by the hash of
-    every source here that holds compiled code makes a stale kernel impossible.
+    every module below `root` (this package) that holds compiled code, wherever it sits,
+    makes a stale kernel impossible.
     """
+    root = Path(__file__).parent if root is None else Path(root)
     digest = hashlib.sha256()
-    for path in sorted(Path(__file__).parent.glob("*.py")):
+    for path in sorted(root.rglob("*.py")):
         source = path.read_bytes()
         if b"@njit" in source:
-            digest.update(path.name.encode() + source)
-    root = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache"))
-    return str(root / "bearing-crosscheck" / f"numba-{digest.hexdigest()[:16]}")
+            digest.update(path.relative_to(root).as_posix().encode() + source)
+    cache = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache"))
+    return str(cache / "bearing-crosscheck" / f"numba-{digest.hexdigest()[:16]}")
 
 
 if "NUMBA_CACHE_DIR" not in os.environ:
-    import numba
+    if "numba" in sys.modules:  # numba read its configuration already
+        sys.modules["numba"].config.CACHE_DIR = _numba_cache_dir()
+    else:  # read when numba is imported; child processes inherit it
+        os.environ["NUMBA_CACHE_DIR"] = _numba_cache_dir()
 
-    numba.config.CACHE_DIR = _numba_cache_dir()
-
+#: The reference models: name -> ("module:function", one-line description).
 MODELS = {
-    "coulomb": ("analytic.coulomb:simulate", "DESCRIPTION"),
-    "dahl": ("analytic.dahl:simulate", "DESCRIPTION"),
-    "friction-circle": ("analytic.friction_circle:simulate", "DESCRIPTION"),
-    "viscous": ("analytic.viscous:simulate_linear", "DESCRIPTION_LINEAR"),
-    "viscous-power": ("analytic.viscous:simulate_power_law", "DESCRIPTION_POWER"),
+    "coulomb": ("analytic.runners.coulomb:simulate",
+                "Coulomb friction, 2 DOF hybrid: sliding / rolling / transition with exact event location (Eqs. 1-10)"),
+    "dahl": ("analytic.runners.one_angle:simulate_dahl", "Dahl friction torque (Eqs. 11-12), one angle"),
+    "friction-circle": ("analytic.runners.one_angle:simulate_friction_circle",
+                        "Friction circle, radius mu_k r (Eqs. 13-14), implicit in q'', one angle"),
+    "viscous": ("analytic.runners.one_angle:simulate_viscous", "Linear viscous friction c q' (Eq. 17), one angle"),
+    "viscous-power": ("analytic.runners.one_angle:simulate_viscous_power",
+                      "Power-law viscous friction (Eqs. 15-16), one angle"),
 }
 
 __all__ = ["BearingError", "Case", "CaseError", "ContactLost", "EngineUnavailable", "MODELS", "SimulationError",

@@ -227,7 +227,7 @@ def engine_package(name: str) -> dict[str, str]:
     (so a run in an isolated layer can prove it used the layer's version)."""
     import importlib.util
 
-    from analytic.model_run import library_versions
+    from analytic.runners.bookkeeping import library_versions
     from engines import REQUIRES
 
     package = REQUIRES.get(name, (name, ""))[0]
@@ -238,7 +238,7 @@ def engine_package(name: str) -> dict[str, str]:
 
 def library_versions() -> dict[str, str]:
     """The versions of the libraries the reference and the metrics use."""
-    from analytic.model_run import library_versions as lv
+    from analytic.runners.bookkeeping import library_versions as lv
 
     return lv("numpy", "scipy", "numba", "bearing-crosscheck")
 

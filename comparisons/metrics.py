@@ -34,7 +34,7 @@ from typing import Any, Iterable, Mapping, Sequence
 import numpy as np
 
 from analytic.case import Case
-from analytic.coulomb import mechanical_energy
+from analytic.equations.coulomb import mechanical_energy
 from analytic.trajectory import Trajectory, json_ready
 
 DEG = 180.0 / math.pi
@@ -476,7 +476,7 @@ def dominant_frequency(y: np.ndarray, dt: float, mask: np.ndarray | None = None,
 
 
 def dissipated_energy(case: Case, tr: Trajectory) -> np.ndarray:
-    """D(t) = E(0) - E(t), J, with `analytic.coulomb.mechanical_energy` (q1 = 0 where NaN)."""
+    """D(t) = E(0) - E(t), J, with `analytic.equations.coulomb.mechanical_energy` (q1 = 0 where NaN)."""
     q1 = np.where(np.isnan(tr.q1), 0.0, tr.q1)
     q1d = np.where(np.isnan(tr.q1dot), 0.0, tr.q1dot)
     e = mechanical_energy(case, q1, tr.q2, q1d, tr.q2dot)

@@ -18,7 +18,7 @@ from typing import Any, Callable
 from analytic import MODELS
 from analytic.case import Case
 from analytic.errors import CaseError, EngineUnavailable, UnknownModel
-from analytic.model_run import library_versions
+from analytic.runners.bookkeeping import library_versions
 from analytic.trajectory import Trajectory
 from engines import ENGINES, REQUIRES
 from engines.base import Capabilities
@@ -86,11 +86,11 @@ def get(name: str):
     if reason:
         raise EngineUnavailable(reason)
     if name in MODELS:
-        target, description_attr = MODELS[name]
+        target, description = MODELS[name]
         module_name, func = target.split(":")
         module = importlib.import_module(module_name)
         caps = TWO_ANGLE if name == "coulomb" else ONE_ANGLE
-        return AnalyticModel(name, getattr(module, description_attr), getattr(module, func), caps)
+        return AnalyticModel(name, description, getattr(module, func), caps)
     module_name, cls = ENGINES[name].split(":")
     try:
         module = importlib.import_module(module_name)

@@ -61,7 +61,7 @@ class SweepTask:
 
 def software(model: str) -> dict[str, str]:
     """The installed versions a model's results depend on (read from package metadata, no import)."""
-    from analytic.model_run import library_versions
+    from analytic.runners.bookkeeping import library_versions
     from engines import REQUIRES
 
     return library_versions("bearing-crosscheck", "numpy", *([REQUIRES[model][0]] if model in REQUIRES else ["scipy", "numba"]))

@@ -2,7 +2,7 @@
 
 import pytest
 
-from analytic import coulomb
+from analytic.runners import coulomb as coulomb_run
 from analytic.case import PAPER_SI, Case
 
 
@@ -13,7 +13,7 @@ def paper() -> Case:
 
 @pytest.fixture(scope="session")
 def coulomb_15s(paper):
-    return coulomb.simulate(paper, t_end=15.0)
+    return coulomb_run.simulate(paper, t_end=15.0)
 
 # CI runs the property tests derandomized (reproducible); locally they explore.
 import os  # noqa: E402

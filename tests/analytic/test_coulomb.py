@@ -4,7 +4,8 @@ mode consistency and the paper's qualitative claims."""
 import numpy as np
 import pytest
 
-from analytic import coulomb
+from analytic.equations import coulomb
+from analytic.runners import coulomb as coulomb_run
 from analytic.errors import CaseError, SimulationError
 
 
@@ -32,8 +33,8 @@ def test_energy_lost_equals_friction_work(paper, coulomb_15s):
 
 
 def test_mirror_symmetry(paper):
-    right = coulomb.simulate(paper, t_end=3.0)
-    left = coulomb.simulate(paper.with_values(q2_initial=-paper.q2_initial), t_end=3.0)
+    right = coulomb_run.simulate(paper, t_end=3.0)
+    left = coulomb_run.simulate(paper.with_values(q2_initial=-paper.q2_initial), t_end=3.0)
     # the equations are odd in (q1, q2); sin is odd and cos even in floating point too,
     # so the mirrored run differs only by round-off amplified through the events
     assert left.t.shape == right.t.shape
@@ -43,7 +44,7 @@ def test_mirror_symmetry(paper):
 
 
 def test_converges_as_rtol_tightens(paper):
-    runs = {rtol: coulomb.simulate(paper, t_end=3.0, rtol=rtol) for rtol in (1e-8, 1e-10, 1e-12)}
+    runs = {rtol: coulomb_run.simulate(paper, t_end=3.0, rtol=rtol) for rtol in (1e-8, 1e-10, 1e-12)}
     best = runs[1e-12]
     err = {rtol: np.max(np.abs(runs[rtol].resample(best.t[::50]).q2 - best.resample(best.t[::50]).q2)) for rtol in (1e-8, 1e-10)}
     assert err[1e-10] < err[1e-8]
@@ -105,8 +106,8 @@ def test_paper_claims(paper, coulomb_15s):
 
 
 def test_eps_limit_runs_and_agrees(paper):
-    exact = coulomb.simulate(paper, t_end=3.0, eps_limit=True)
-    default = coulomb.simulate(paper, t_end=3.0)
+    exact = coulomb_run.simulate(paper, t_end=3.0, eps_limit=True)
+    default = coulomb_run.simulate(paper, t_end=3.0)
     assert exact.meta["projection_energy_loss"] == 0.0
     assert "transition" not in set(exact.phase)
     # eps1, eps2 ~ 1e-4 m/s against slip speeds ~0.1 m/s: the gross motion barely changes
@@ -114,25 +115,25 @@ def test_eps_limit_runs_and_agrees(paper):
 
 
 def test_starts_sliding_when_moving(paper):
-    tr = coulomb.simulate(paper.with_values(q2dot_initial=1.0), t_end=0.01)
+    tr = coulomb_run.simulate(paper.with_values(q2dot_initial=1.0), t_end=0.01)
     assert tr.phase[0] == "sliding"
 
 
 def test_starts_rolling_when_friction_holds(paper):
     # at rest near the bottom the friction needed is small: rolling from t = 0
-    tr = coulomb.simulate(paper.with_values(q2_initial=np.radians(2.0)), t_end=0.01)
+    tr = coulomb_run.simulate(paper.with_values(q2_initial=np.radians(2.0)), t_end=0.01)
     assert tr.phase[0] == "rolling"
 
 
 def test_contact_loss_is_reported_not_integrated_through(paper):
     # swung up past the horizontal with little speed left, the journal leaves the bearing
     # surface: N = 0 is an event, and the run stops there with status 1
-    tr = coulomb.simulate(paper.with_values(q2_initial=0.0, q2dot_initial=6.4), t_end=2.0)
+    tr = coulomb_run.simulate(paper.with_values(q2_initial=0.0, q2dot_initial=6.4), t_end=2.0)
     assert tr.meta["status"] == 1 and "contact lost" in tr.meta["message"]
     assert tr.normal_force[-1] == pytest.approx(0.0, abs=1e-6 * paper.weight)
     assert tr.t[-1] < 2.0
     with pytest.raises(SimulationError, match="no contact at the initial state"):
-        coulomb.simulate(paper.with_values(q2_initial=np.radians(170.0), q1_initial=np.radians(170.0)), t_end=1.0)
+        coulomb_run.simulate(paper.with_values(q2_initial=np.radians(170.0), q1_initial=np.radians(170.0)), t_end=1.0)
 
 
 @pytest.mark.parametrize("values, t_loss, entered", [
@@ -147,7 +148,7 @@ def test_contact_loss_is_reported_not_integrated_through(paper):
 def test_contact_loss_on_entering_a_mode_stops_the_run(paper, values, t_loss, entered):
     # an event function that starts beyond its zero never fires, so each mode's N is checked as
     # it starts; found by a stress test (the runs went on with N < 0 and ended with status 0)
-    tr = coulomb.simulate(paper.with_values(**values), t_end=1.0)
+    tr = coulomb_run.simulate(paper.with_values(**values), t_end=1.0)
     assert tr.meta["status"] == 1 and f"on entering {entered}" in tr.meta["message"]
     assert tr.t[-1] == pytest.approx(t_loss, abs=1e-4) and tr.normal_force[-1] <= 0 < tr.normal_force[-3]
 
@@ -161,9 +162,9 @@ def test_painleve_paradox_is_reported_not_integrated_through(paper):
     rough = dict(bearing_radius=1.25 * IN, mu_kinetic=0.375, mu_static=0.375)
     light = paper.with_values(arm_length=14 * IN, centroidal_inertia=0.125 * LBF * IN, **rough)
     with pytest.raises(SimulationError, match="Painleve.*initial state"):  # singular at d = 6 deg
-        coulomb.simulate(light.with_values(q2_initial=np.radians(6.0), q2dot_initial=1.0), t_end=1.0)
+        coulomb_run.simulate(light.with_values(q2_initial=np.radians(6.0), q2dot_initial=1.0), t_end=1.0)
     heavy = paper.with_values(arm_length=20 * IN, weight=24 * LBF, centroidal_inertia=0.1 * LBF * IN, **rough)
-    tr = coulomb.simulate(heavy.with_values(q2_initial=np.radians(49.0), q2dot_initial=2.0), t_end=1.0)
+    tr = coulomb_run.simulate(heavy.with_values(q2_initial=np.radians(49.0), q2dot_initial=2.0), t_end=1.0)
     assert tr.meta["status"] == 2 and "Painleve" in tr.meta["message"] and tr.meta["events"][-1]["kind"] == "painleve"
     assert 0.02 < tr.t[-1] < 0.03 and np.all(np.isfinite(tr.q2)) and np.all(tr.normal_force > 0)
     p = np.concatenate([coulomb.params(heavy), [0.0] * 4])
@@ -181,26 +182,26 @@ def test_brief_rolling_entries_are_found_on_a_long_run(paper):
     # below eps1 and back within one solver step (~1.7e-4 s) is found by the sub-step checks
     # at the default event_resolution (3e-5 s) as at 1e-5 s: the same events, the same end state
     # (at 1e-4 s, 40 of 10 082 events were missed and q2(60 s) was 1.7e-5 rad off)
-    default = coulomb.simulate(paper, t_end=60.0, sample_dt=None)
-    fine = coulomb.simulate(paper, t_end=60.0, sample_dt=None, event_resolution=1e-5)
+    default = coulomb_run.simulate(paper, t_end=60.0, sample_dt=None)
+    fine = coulomb_run.simulate(paper, t_end=60.0, sample_dt=None, event_resolution=1e-5)
     assert len(default.meta["events"]) == len(fine.meta["events"]) > 10_000
     assert abs(default.q2[-1] - fine.q2[-1]) < 1e-9
 
 
 def test_zeno_guard(paper):
     with pytest.raises(SimulationError, match="max_events"):
-        coulomb.simulate(paper, t_end=3.0, max_events=5)
+        coulomb_run.simulate(paper, t_end=3.0, max_events=5)
 
 
 @pytest.mark.parametrize("kw", [{"rtol": 0.0}, {"rtol": 2.0}, {"t_end": -1.0}, {"sample_dt": 0.0}])
 def test_bad_options(paper, kw):
     with pytest.raises(CaseError):
-        coulomb.simulate(paper, **{"t_end": 1.0, **kw})
+        coulomb_run.simulate(paper, **{"t_end": 1.0, **kw})
 
 
 @pytest.mark.parametrize("t_end", [0.2, 40.0])  # 40 s outgrows the first output buffer (1e5 points) twice
 def test_solver_points_output(paper, t_end):
-    tr = coulomb.simulate(paper, t_end=t_end, sample_dt=None)
+    tr = coulomb_run.simulate(paper, t_end=t_end, sample_dt=None)
     assert np.all(np.diff(tr.t) >= 0) and tr.t[-1] == t_end
     # every accepted step, the start, and the post-switch state of every switch
     switches = sum(e["kind"] in ("rolling_entry", "rolling_end", "sliding_start") for e in tr.meta["events"])

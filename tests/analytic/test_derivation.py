@@ -27,7 +27,7 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from analytic import coulomb, dahl, friction_circle, one_angle, viscous
+from analytic.equations import coulomb, dahl, friction_circle, pendulum, viscous
 from analytic import derivation as D
 from analytic.case import PAPER_SI, Case
 
@@ -127,7 +127,7 @@ def test_projection_onto_rolling_matches_derivation():
         # a leftover slip of the size eps1 leaves: a small fraction of r |q2'|
         q1d_small = -case.journal_radius * q2d / case.clearance * (1 + 1e-3 * math.copysign(1, q1d))
         y = np.array([q1, q2, q1d_small, q2d, 0.0])
-        removed = coulomb._project_to_rolling(case, y)
+        removed = coulomb.project_to_rolling(case, y)
         e1, e2, _, e_lost = D.rolling_entry(q1, q2, q1d_small, q2d, dp)
         # scale: the rates' own size (the projection is a well-conditioned correction of them)
         for name, c, e, S in (("q1d", y[2], e1, abs(e1) + abs(q1d_small)), ("q2d", y[3], e2, abs(e2) + abs(q2d))):
@@ -246,7 +246,7 @@ def test_pin_load_matches_derivation():
         qdd = rng.uniform(-1, 1) * case.gravity / case.arm_length * 3
         Rb1, Rb2 = D.pin_reaction(q, qd, qdd, dp, dps=50)
         e = mpmath.sqrt(Rb1**2 + Rb2**2)
-        c = one_angle.pin_load(q, qd, qdd, case.mass, case.arm_length, case.gravity)
+        c = pendulum.pin_load(q, qd, qdd, case.mass, case.arm_length, case.gravity)
         m, L, g = case.mass, case.arm_length, case.gravity
         S = m * (L * abs(qdd) + L * qd * qd + 2 * g)
         err = _scaled(c, e, S)

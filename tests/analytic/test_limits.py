@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from analytic import coulomb, friction_circle, viscous
+from analytic.equations import viscous
+from analytic.runners import coulomb as coulomb_run, one_angle
 from comparisons.metrics import swing_ends
 
 
@@ -15,7 +16,7 @@ def swing_end_amplitudes(tr):
 def test_linear_viscous_small_amplitude_is_the_damped_oscillator(paper):
     q0 = 1e-3  # rad
     case = paper.with_values(q2_initial=q0)
-    tr = viscous.simulate_linear(case, t_end=15.0, rtol=1e-12)
+    tr = one_angle.simulate_viscous(case, t_end=15.0, rtol=1e-12)
     I, k, c = case.pivot_inertia, case.weight * case.arm_length, case.viscous_coefficient
     zeta_w = c / (2 * I)
     wd = np.sqrt(k / I - zeta_w**2)
@@ -35,7 +36,7 @@ def test_friction_circle_loses_the_coulomb_damping_amplitude(paper, amplitude_de
     inertia terms of |R| (L q'^2 <= 2 g (1 - cos A) ~ g A^2): bounded by 2 A^2.
     """
     case = paper.with_values(q2_initial=np.radians(amplitude_deg))
-    tr = friction_circle.simulate(case, t_end=6.0)
+    tr = one_angle.simulate_friction_circle(case, t_end=6.0)
     amp = swing_end_amplitudes(tr)
     expected = 2 * case.mu_kinetic * case.journal_radius / case.arm_length
     losses = -np.diff(amp)[:-1]  # the last half swing ends stuck
@@ -53,7 +54,7 @@ def test_coulomb_amplitude_decays_linearly(paper):
     whose radius is mu_k r instead of r sin(atan mu_k)); corrections O(A^2) as above.
     """
     case = paper.with_values(q2_initial=np.radians(10.0))
-    tr = coulomb.simulate(case, t_end=8.0)
+    tr = coulomb_run.simulate(case, t_end=8.0)
     amp = swing_end_amplitudes(tr)
     mu = case.mu_kinetic
     expected = 2 * mu * case.journal_radius / (case.arm_length * np.sqrt(1 + mu**2))
@@ -66,6 +67,6 @@ def test_power_law_at_k_one_is_linear_viscous(paper):
     """Eq. 15 at k = 1 is Eq. 17 with c = eta w d r R/(R-r) (the paper case's lubricant gives c)."""
     c = viscous.equivalent_linear_coefficient(paper)
     assert c == pytest.approx(paper.viscous_coefficient, rel=1e-6)
-    power = viscous.simulate_power_law(paper, t_end=5.0, exponent=1.0)
-    linear = viscous.simulate_linear(paper.with_values(viscous_coefficient=c), t_end=5.0)
+    power = one_angle.simulate_viscous_power(paper, t_end=5.0, exponent=1.0)
+    linear = one_angle.simulate_viscous(paper.with_values(viscous_coefficient=c), t_end=5.0)
     assert np.max(np.abs(power.resample(linear.t[::10]).q2 - linear.resample(linear.t[::10]).q2)) < 1e-8

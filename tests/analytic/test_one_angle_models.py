@@ -3,14 +3,15 @@
 import numpy as np
 import pytest
 
-from analytic import dahl, friction_circle, viscous
+from analytic.equations import friction_circle
+from analytic.runners import one_angle
 from analytic.errors import CaseError, SimulationError
 
 MODELS = {
-    "dahl": dahl.simulate,
-    "friction-circle": friction_circle.simulate,
-    "viscous": viscous.simulate_linear,
-    "viscous-power": viscous.simulate_power_law,
+    "dahl": one_angle.simulate_dahl,
+    "friction-circle": one_angle.simulate_friction_circle,
+    "viscous": one_angle.simulate_viscous,
+    "viscous-power": one_angle.simulate_viscous_power,
 }
 
 
@@ -58,7 +59,7 @@ def test_converges_as_rtol_tightens(paper, name):
 def test_dahl_torque_follows_the_closed_form_of_eq_12(paper):
     """For a fixed sign s of q', Eq. 12 gives d tau / dq = gamma (1 - s tau/tau_s)^2, so
     1/(1 - s tau/tau_s) - gamma s q / tau_s is constant over each segment between reversals."""
-    tr = dahl.simulate(paper, t_end=2.0, sample_dt=None, rtol=1e-12)
+    tr = one_angle.simulate_dahl(paper, t_end=2.0, sample_dt=None, rtol=1e-12)
     tau = -tr.friction_torque
     tau_s, gamma = paper.dahl_saturation_torque, paper.dahl_stiffness
     starts = np.flatnonzero(np.diff(tr.t) == 0)
@@ -88,11 +89,11 @@ def test_friction_circle_solves_implicit_eq_14(paper):
 
 def test_friction_circle_sticks_for_good_within_the_friction_limit(paper):
     limit = np.arcsin(paper.mu_kinetic * paper.journal_radius / paper.arm_length)
-    held = friction_circle.simulate(paper.with_values(q2_initial=0.9 * limit), t_end=1.0)
+    held = one_angle.simulate_friction_circle(paper.with_values(q2_initial=0.9 * limit), t_end=1.0)
     assert (held.phase == "rolling").all() and np.all(held.q2 == 0.9 * limit)
-    tr = friction_circle.simulate(paper, t_end=15.0)
+    tr = one_angle.simulate_friction_circle(paper, t_end=15.0)
     assert tr.phase[0] == "sliding"
-    free = friction_circle.simulate(paper.with_values(q2_initial=1.1 * limit), t_end=3.0)
+    free = one_angle.simulate_friction_circle(paper.with_values(q2_initial=1.1 * limit), t_end=3.0)
     assert free.phase[0] == "sliding" and free.phase[-1] == "rolling"
     assert abs(free.q2[-1]) <= limit
 
@@ -100,10 +101,10 @@ def test_friction_circle_sticks_for_good_within_the_friction_limit(paper):
 def test_viscous_power_law_contact_loss_reported(paper):
     # swung up past the horizontal with little speed left, Eq. 16's N = m (L q'^2 + g cos q)
     # reaches zero: the run stops there and says so
-    tr = viscous.simulate_power_law(paper.with_values(q2_initial=0.0, q2dot_initial=6.4), t_end=2.0)
+    tr = one_angle.simulate_viscous_power(paper.with_values(q2_initial=0.0, q2dot_initial=6.4), t_end=2.0)
     assert tr.meta["status"] == 1 and "load" in tr.meta["message"]
     with pytest.raises(SimulationError, match="no bearing load"):
-        viscous.simulate_power_law(paper.with_values(q2_initial=np.radians(179.0)), t_end=1.0)
+        one_angle.simulate_viscous_power(paper.with_values(q2_initial=np.radians(179.0)), t_end=1.0)
 
 
 def test_friction_circle_refuses_a_case_without_a_unique_solution(paper):
@@ -113,12 +114,12 @@ def test_friction_circle_refuses_a_case_without_a_unique_solution(paper):
     heavy = paper.with_values(mu_kinetic=0.9, mu_static=0.9, journal_radius=0.5, bearing_radius=0.5001,
                               centroidal_inertia=1e-4, arm_length=0.3)
     with pytest.raises(CaseError, match="^mu_kinetic: the friction circle"):
-        friction_circle.simulate(heavy, t_end=0.1)
+        one_angle.simulate_friction_circle(heavy, t_end=0.1)
 
 
 def test_solver_points_output_past_buffer_growth(paper):
     # 300 s of Dahl: ~34,000 steps outgrow the first output buffer (20,000 points)
-    tr = dahl.simulate(paper, t_end=300.0, sample_dt=None)
+    tr = one_angle.simulate_dahl(paper, t_end=300.0, sample_dt=None)
     assert np.all(np.diff(tr.t) >= 0) and tr.t[-1] == 300.0
     assert len(tr) == tr.meta["solver"]["n_steps"] + len(tr.meta["events"]) + 1
 
@@ -148,4 +149,4 @@ def test_zeno_like_reversals_are_stopped(paper):
     # sub-linear damping (Eq. 15, k = 0.85) brings a swing of 1e-300 rad to rest through ever
     # faster reversals of q': a clear stop instead of a million samples
     with pytest.raises(SimulationError, match="reversals"):
-        viscous.simulate_power_law(paper.with_values(q2_initial=1e-300), t_end=1.0)
+        one_angle.simulate_viscous_power(paper.with_values(q2_initial=1e-300), t_end=1.0)

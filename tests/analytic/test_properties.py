@@ -6,7 +6,8 @@ import numpy as np
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from analytic import coulomb, dahl, friction_circle, viscous
+from analytic.equations import coulomb
+from analytic.runners import coulomb as coulomb_run, one_angle
 from analytic.case import PAPER_SI, Case
 from analytic.errors import SimulationError
 
@@ -43,7 +44,7 @@ def test_coulomb_is_finite_balanced_and_consistent(case):
     # A large mu_k with a light J can make the sliding equations singular (Painleve's paradox,
     # coulomb.sliding_denominator): the run must say so, at the start or when it gets there.
     try:
-        tr = coulomb.simulate(case, t_end=1.0)
+        tr = coulomb_run.simulate(case, t_end=1.0)
     except SimulationError as exc:
         assert "Painleve" in str(exc) and "initial state" in str(exc), exc
         ratio = initial_sliding_ratio(case)
@@ -88,8 +89,8 @@ def initial_sliding_ratio(case):
 @SETTINGS
 @given(cases(), st.sampled_from(["dahl", "friction-circle", "viscous", "viscous-power"]))
 def test_one_angle_models_are_finite_and_balanced(case, name):
-    run = {"dahl": dahl.simulate, "friction-circle": friction_circle.simulate,
-           "viscous": viscous.simulate_linear, "viscous-power": viscous.simulate_power_law}[name]
+    run = {"dahl": one_angle.simulate_dahl, "friction-circle": one_angle.simulate_friction_circle,
+           "viscous": one_angle.simulate_viscous, "viscous-power": one_angle.simulate_viscous_power}[name]
     try:
         tr = run(case, t_end=1.0)
     except SimulationError as exc:

@@ -18,9 +18,10 @@ import time
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from analytic import coulomb, dahl, friction_circle, viscous
+from analytic.equations import coulomb, dahl, friction_circle, viscous
+from analytic.runners import coulomb as coulomb_run, one_angle
 from analytic.case import PAPER_SI, Case
-from analytic.model_run import library_versions
+from analytic.runners.bookkeeping import library_versions
 
 CASE = Case(**PAPER_SI, name="paper")
 
@@ -58,7 +59,7 @@ def scipy_coulomb(case: Case, t_end: float, rtol: float):
             ev.terminal, ev.direction = True, direction
             return ev
 
-        dirs = coulomb._DIRECTIONS[mode]
+        dirs = coulomb.EVENT_DIRECTIONS[mode]
         sol = solve_ivp(f, (t, t_end), y, method="DOP853", rtol=rtol, atol=rtol * 1e-2,
                         events=[make(i, d) for i, d in enumerate(dirs)])
         n_rhs += sol.nfev
@@ -68,7 +69,7 @@ def scipy_coulomb(case: Case, t_end: float, rtol: float):
         t, y = sol.t_events[which][0], sol.y_events[which][0].copy()
         n_events += 1
         if mode == coulomb.SLIDING or (mode == coulomb.TRANSITION and which == 2):
-            coulomb._project_to_rolling(case, y)
+            coulomb.project_to_rolling(case, y)
             _, N, F = coulomb.rolling_accel(y[0], y[1], y[3], p)
             mode, fdir = (coulomb.ROLLING, 0.0) if abs(F) <= case.mu_static * N else (coulomb.TRANSITION, math.copysign(1.0, F))
         elif mode == coulomb.ROLLING:
@@ -88,11 +89,11 @@ def main() -> None:
           f"scipy {v['scipy']}, numba {v['numba']}\n")
     print("| model | simulated | settings | wall time (best of 3) | target | steps | rhs calls | events |")
     print("|---|---|---|---|---|---|---|---|")
-    wall, tr = best_of(lambda: coulomb.simulate(CASE, t_end=15.0, rtol=1e-10))
+    wall, tr = best_of(lambda: coulomb_run.simulate(CASE, t_end=15.0, rtol=1e-10))
     s = tr.meta["solver"]
     print(f"| coulomb | 15 s | rtol 1e-10, 0.1 ms sampling | {wall:.3f} s | <= 1 s | {s['n_steps']} | {s['n_rhs']} | {len(tr.meta['events'])} |")
-    for name, fn in [("dahl", dahl.simulate), ("friction-circle", friction_circle.simulate),
-                     ("viscous", viscous.simulate_linear), ("viscous-power", viscous.simulate_power_law)]:
+    for name, fn in [("dahl", one_angle.simulate_dahl), ("friction-circle", one_angle.simulate_friction_circle),
+                     ("viscous", one_angle.simulate_viscous), ("viscous-power", one_angle.simulate_viscous_power)]:
         wall, tr = best_of(lambda: fn(CASE, t_end=15.0, rtol=1e-10))
         s = tr.meta["solver"]
         print(f"| {name} | 15 s | rtol 1e-10, 0.1 ms sampling | {wall:.3f} s | <= 0.1 s | {s['n_steps']} | {s['n_rhs']} | {len(tr.meta['events'])} |")
@@ -100,7 +101,7 @@ def main() -> None:
         t0 = time.perf_counter()
         y_end, n_ev, n_rhs = scipy_coulomb(CASE, 15.0, 1e-10)
         wall = time.perf_counter() - t0
-        ref = coulomb.simulate(CASE, t_end=15.0, rtol=1e-10, sample_dt=None)
+        ref = coulomb_run.simulate(CASE, t_end=15.0, rtol=1e-10, sample_dt=None)
         print(f"| coulomb via solve_ivp(DOP853) + Python events | 15 s | rtol 1e-10 | {wall:.1f} s | (baseline) | - | {n_rhs} | {n_ev} |")
         print(f"\nFinal q2 of the two Coulomb implementations differ by {abs(y_end[1] - ref.q2[-1]):.2e} rad.")
     print("\nDahl (Eq. 12) stiffness check: right-hand-side calls for 15 s at rtol 1e-10, scipy solvers (Python callbacks):")
@@ -117,7 +118,7 @@ def main() -> None:
         t0 = time.perf_counter()
         sol = solve_ivp(f, (0, 15.0), [CASE.q2_initial, 0.0, 0.0], method=method, rtol=1e-10, atol=1e-12)
         print(f"- {method}: {calls[0]} calls, {sol.t.size} steps, {time.perf_counter() - t0:.2f} s, final q {sol.y[0, -1]:.8f} rad")
-    tr = dahl.simulate(CASE, t_end=15.0, rtol=1e-10, sample_dt=None)
+    tr = one_angle.simulate_dahl(CASE, t_end=15.0, rtol=1e-10, sample_dt=None)
     print(f"- ours (DOP853 compiled, segments at q' = 0): {tr.meta['solver']['n_rhs']} calls, final q {tr.q2[-1]:.8f} rad")
 
 

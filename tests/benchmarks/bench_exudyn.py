@@ -32,7 +32,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
-from analytic import coulomb  # noqa: E402
+from analytic.runners import coulomb as coulomb_run  # noqa: E402
 from analytic.case import PAPER_SI, Case  # noqa: E402
 from engines.exudyn_adapter import ExudynHollowSphere, ExudynStiction  # noqa: E402
 from tests.engines.swing_metrics import amplitude_errors, sliding_q1_frequencies, sticking_at_swing_ends, swing_ends  # noqa: E402
@@ -63,7 +63,7 @@ def accuracy(job: tuple[str, str, dict]) -> dict:
     study, key, overrides = job
     engine = ENGINES[key]()
     sample_dt = max(1e-4, overrides.get("dt", 1e-4))
-    ref = coulomb.simulate(engine.aligned_case(CASE), T_END, sample_dt=sample_dt)
+    ref = coulomb_run.simulate(engine.aligned_case(CASE), T_END, sample_dt=sample_dt)
     tr = engine.simulate(CASE, T_END, sample_dt=sample_dt, **overrides)
     err = amplitude_errors(tr, ref)
     t_ends = swing_ends(tr)[0]

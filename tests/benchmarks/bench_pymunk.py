@@ -32,7 +32,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
-from analytic import coulomb  # noqa: E402
+from analytic.runners import coulomb as coulomb_run  # noqa: E402
 from analytic.case import PAPER_SI, Case  # noqa: E402
 from engines.base import Capabilities, StepEngine  # noqa: E402
 from engines.pymunk_adapter import PymunkRing, PymunkTangent  # noqa: E402
@@ -71,7 +71,7 @@ def accuracy(job: tuple[str, str, dict]) -> dict:
     study, key, overrides = job
     engine = ENGINES[key]()
     sample_dt = max(SAMPLE_DT, overrides.get("dt", SAMPLE_DT))
-    ref = coulomb.simulate(engine.aligned_case(CASE, **overrides), T_END, sample_dt=sample_dt)
+    ref = coulomb_run.simulate(engine.aligned_case(CASE, **overrides), T_END, sample_dt=sample_dt)
     tr = engine.simulate(CASE, T_END, sample_dt=sample_dt, **overrides)
     err = amplitude_errors(tr, ref)
     contact = tr.meta["contact"]

@@ -28,7 +28,7 @@ def runs_against_reference(runs: Mapping[str, tuple[Any, Mapping[str, Any]]], ca
                            t_end: float) -> dict[str, tuple[Trajectory, Trajectory]]:
     """{key: (engine trajectory, Coulomb reference on the engine's aligned case)} for
     ``runs = {key: (engine, overrides)}``; runs with the same aligned case share one reference."""
-    from analytic import coulomb
+    from analytic.runners import coulomb as coulomb_run
 
     refs: dict[tuple, Trajectory] = {}
     out = {}
@@ -36,7 +36,7 @@ def runs_against_reference(runs: Mapping[str, tuple[Any, Mapping[str, Any]]], ca
         aligned = engine.aligned_case(case, **overrides)
         physics = tuple(sorted(aligned.physical().items()))
         if physics not in refs:
-            refs[physics] = coulomb.simulate(aligned, t_end)
+            refs[physics] = coulomb_run.simulate(aligned, t_end)
         out[key] = engine.simulate(case, t_end, **overrides), refs[physics]
     return out
 

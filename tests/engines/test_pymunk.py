@@ -15,7 +15,7 @@ import pytest
 
 pytest.importorskip("pymunk")
 
-from analytic import coulomb  # noqa: E402
+from analytic.runners import coulomb as coulomb_run  # noqa: E402
 from analytic.case import PAPER_SI, Case  # noqa: E402
 from analytic.errors import CaseError, SimulationError  # noqa: E402
 from engines import ENGINES  # noqa: E402
@@ -114,7 +114,7 @@ def test_static_kinetic_switch_holds_what_mu_kinetic_cannot():
     # journal must leave by 10x that (measured: held 7e-6 deg, slid 1.07 deg in 0.5 s).
     q1 = math.atan(0.14)
     at_rest = CASE.with_values(q1_initial=q1, q2_initial=math.asin(CASE.journal_radius * math.sin(q1) / CASE.arm_length))
-    ref = coulomb.simulate(at_rest, 0.5)
+    ref = coulomb_run.simulate(at_rest, 0.5)
     assert set(ref.phase) == {"rolling"} and np.ptp(ref.q1) < 1e-9
     held = PymunkTangent().simulate(at_rest, 0.5, static_kinetic_switch=True)
     assert np.all(held.phase == "rolling") and np.degrees(np.max(np.abs(held.q1 - q1))) < 0.01

@@ -18,10 +18,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from . import kernels, one_angle
-from .case import Case
-
-DESCRIPTION = "Dahl friction torque (Eqs. 11-12), one angle"
+from ..case import Case
+from .pendulum import pin_load
 
 
 def params(case: Case) -> np.ndarray:
@@ -54,14 +52,8 @@ def events(t, y, p, g):
     g[1] = 1.0
 
 
-def _outputs(y, p):
+def outputs(y, p):
+    """(bearing load |R| of Eq. 13, friction torque on the pendulum) per sample."""
     qdd = (-p[1] * np.sin(y[:, 0]) - y[:, 2]) / p[0]
-    return one_angle.pin_load(y[:, 0], y[:, 1], qdd, p[4], p[5], p[6]), -y[:, 2]
+    return pin_load(y[:, 0], y[:, 1], qdd, p[4], p[5], p[6]), -y[:, 2]
 
-
-def simulate(case: Case, t_end: float = 15.0, sample_dt: float | None = 1e-4, rtol: float = 1e-10,
-             atol: float | None = None, tau_initial: float = 0.0, progress=None):
-    """Run Eqs. 11-12 from the case's q2 initial state with tau(0) = `tau_initial` (N m)."""
-    return one_angle.run("dahl", case, kernels.DAHL, params(case), [tau_initial], _outputs,
-                         lambda y, p: False, t_end=t_end, sample_dt=sample_dt, rtol=rtol, atol=atol,
-                         options={"tau_initial": tau_initial}, progress=progress)

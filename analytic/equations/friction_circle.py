@@ -17,11 +17,9 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from . import kernels, one_angle
-from .case import Case
-from .errors import CaseError
-
-DESCRIPTION = "Friction circle, radius mu_k r (Eqs. 13-14), implicit in q'', one angle"
+from ..case import Case
+from ..errors import CaseError
+from .pendulum import pin_load
 
 
 def params(case: Case) -> np.ndarray:
@@ -54,7 +52,7 @@ def rhs(t, y, p, dy):
     a = accel(y[0], y[1], p)
     dy[0] = y[1]
     dy[1] = a
-    dy[2] = -one_angle.pin_load(y[0], y[1], a, p[1], p[2], p[3]) * p[4] * p[5] * abs(y[1])
+    dy[2] = -pin_load(y[0], y[1], a, p[1], p[2], p[3]) * p[4] * p[5] * abs(y[1])
 
 
 @njit(cache=True)
@@ -64,29 +62,29 @@ def events(t, y, p, g):
 
 
 @njit(cache=True)
-def _loads(y, p):
+def loads(y, p):
     load = np.empty(y.shape[0])
     pp = p.copy()
     for i in range(y.shape[0]):
         pp[6] = np.sign(y[i, 1])
-        load[i] = one_angle.pin_load(y[i, 0], y[i, 1], accel(y[i, 0], y[i, 1], pp), p[1], p[2], p[3])
+        load[i] = pin_load(y[i, 0], y[i, 1], accel(y[i, 0], y[i, 1], pp), p[1], p[2], p[3])
     return load
 
 
-def _outputs(y, p):
-    load = _loads(y, p)
+def outputs(y, p):
+    """(bearing load |R| of Eq. 13, friction torque on the pendulum) per sample."""
+    load = loads(y, p)
     return load, -p[4] * p[5] * load * np.sign(y[:, 1])
 
 
-def _stays_stuck(y, p) -> bool:
+def stays_stuck(y, p) -> bool:
+    """At rest, the friction circle holds the pendulum: m g L |sin q| <= mu_k r m g."""
     return p[2] * abs(np.sin(y[0])) <= p[4] * p[5]
 
 
-def simulate(case: Case, t_end: float = 15.0, sample_dt: float | None = 1e-4, rtol: float = 1e-10,
-             atol: float | None = None, progress=None):
-    """Run Eq. 14 from the case's q2 initial state."""
+
+def check_case(case: Case) -> None:
+    """Eq. 14 has a unique q'' only while mu_k r m L < m L^2 + J; a `CaseError` otherwise."""
     if case.mu_kinetic * case.journal_radius * case.mass * case.arm_length >= case.pivot_inertia:
         raise CaseError("mu_kinetic", "the friction circle (Eq. 14) has no unique q'' when mu_k r m L >= m L^2 + J; "
                         "lower mu_kinetic or journal_radius")
-    return one_angle.run("friction-circle", case, kernels.FRICTION_CIRCLE, params(case), [], _outputs, _stays_stuck,
-                         t_end=t_end, sample_dt=sample_dt, rtol=rtol, atol=atol, progress=progress)

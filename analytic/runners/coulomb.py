@@ -1,19 +1,5 @@
-"""Coulomb friction: the two-degree-of-freedom hybrid model (paper Eqs. 1-10).
-
-Three sets of equations, one per contact mode (see EQUATIONS.md for the derivation
-and the corrections to the printed equations):
-
-* ``sliding`` (Eqs. 2-4): q1 and q2 free; friction F = -mu_k N sign(slip) along the
-  tangent a2 at C; N (Eq. 4) contains q2'' and is solved together with the
-  accelerations as one linear system.
-* ``rolling`` (Eqs. 5-8): slip = (R-r) q1' + r q2' = 0, one degree of freedom (Eq. 6),
-  valid while the friction it needs satisfies |F| <= mu_s N (Eqs. 7-8).
-* ``transition`` (Eqs. 9-10): the stick-to-slip transition; Eqs. 2-3 with the friction
-  kept in the direction it had at the end of rolling, magnitude mu_k N, until
-  |slip| = eps2.
-
-Switches are located as events on the dense output of a compiled DOP853
-(`analytic.integrator`):
+"""The Coulomb reference run: the hybrid model of `analytic.equations.coulomb` (Eqs. 1-10) with
+its mode switches located as events on the compiled DOP853's dense output (`analytic.solver`).
 
 * sliding -> rolling when |slip| falls to eps1 (``slip_below_eps_roll``).  The leftover
   slip is removed by a tangential impulse at C (the mass-matrix projection of
@@ -25,19 +11,13 @@ Switches are located as events on the dense output of a compiled DOP853
 * transition -> sliding when |slip| reaches eps2 (``slip_reached_eps_slip``).
 * contact lost when N falls to zero (``normal_force_zero``): the run stops with
   status 1 and says so, instead of integrating through it.
-* Painlevé's paradox (sliding and transition): where friction drives the coefficient of
-  q2'' (`sliding_denominator`) to within `PAINLEVE_MARGIN` of zero, Coulomb's law has no
-  consistent rigid-body solution; the run stops with status 2 and says so (an initial
-  state already there is a `SimulationError`).  Not reached by the paper's case (the
-  coefficient stays above 0.79 of its frictionless value for any q2 - q1).
+* Painlevé's paradox (sliding and transition; `PAINLEVE_MARGIN`): the run stops with
+  status 2 and says so (an initial state already there is a `SimulationError`).
 
 The run starts in the mode its initial state implies: |slip| > eps1 starts sliding;
 otherwise (the paper's case: at rest) the stick test decides between rolling and
 the transition, since an at-rest contact is a rolling contact whose friction
 demand is either within mu_s N or not.
-
-The state carries the friction work W (W' = F slip), so that the energy balance
-E(t) - E(0) = W(t) - projection losses can be checked to integration accuracy.
 """
 
 from __future__ import annotations
@@ -47,160 +27,15 @@ import time
 from typing import Callable
 
 import numpy as np
-from numba import njit
 
-from .case import Case
-from .errors import SimulationError
-from . import integrator, kernels
-from .model_run import model_meta, sampling_grid, solver_tolerances
-from .trajectory import Trajectory
-
-DESCRIPTION = "Coulomb friction, 2 DOF hybrid: sliding / rolling / transition with exact event location (Eqs. 1-10)"
-
-SLIDING, ROLLING, TRANSITION = 0, 1, 2
-_PHASE_NAMES = ("sliding", "rolling", "transition")
-
-# parameter vector layout
-_M, _J, _R_J, _R_B, _L, _G, _MUK, _MUS, _EPS1, _EPS2, _MODE, _FDIR = range(12)
-
-
-def params(case: Case) -> np.ndarray:
-    """[m, J, r, R, L, g, mu_k, mu_s] in SI (the layout of the right-hand sides)."""
-    return np.array(
-        [case.mass, case.centroidal_inertia, case.journal_radius, case.bearing_radius,
-         case.arm_length, case.gravity, case.mu_kinetic, case.mu_static]
-    )
-
-
-#: The run stops (status 2) where the sliding equations come within this fraction of their
-#: Painlevé singularity (`sliding_denominator`).
-PAINLEVE_MARGIN = 1e-3
-
-
-@njit(cache=True)
-def sliding_denominator(sd, cd, k, p):
-    """m L^2 sin^2 d + k m L sin d (L cos d - r) + J (d = q2 - q1, k = friction_dir mu_k): the
-    coefficient of q2'' in Eqs. 2-4 once N is eliminated, J + m L^2 sin^2 d without friction.
-
-    Where friction drives it to zero the sliding equations have no consistent solution (N
-    unbounded or of the wrong sign: Painlevé's paradox), which a large mu_k, a light J and a
-    wide clearance allow (mu_k above 0.3 for a 14 in arm with J = 0.125 lbf in s^2).
-    """
-    m, J, r, L = p[0], p[1], p[2], p[4]
-    return m * L * L * sd * sd + k * m * L * sd * (L * cd - r) + J
-
-
-@njit(cache=True)
-def sliding_accel(q1, q2, q1d, q2d, friction_dir, p):
-    """(q1'', q2'', N) of Eqs. 2-4, with friction F = friction_dir * mu_k * N along a2.
-
-    Sliding: friction_dir = -sign(slip); transition (Eq. 9, corrected): the sign of the
-    friction force at the end of rolling.  Eq. 4 holds q2'', so N is eliminated first;
-    dividing by R - r is avoided until the last step.
-    """
-    m, r, R, L, g, muk = p[0], p[2], p[3], p[4], p[5], p[6]
-    c = R - r
-    d = q2 - q1
-    cd = math.cos(d)
-    sd = math.sin(d)
-    k = friction_dir * muk
-    b1 = m * L * q2d * q2d * sd - m * g * math.sin(q1)  # Eq. 2 without the inertia terms
-    b2 = -m * L * c * q1d * q1d * sd - m * g * L * math.sin(q2)  # Eq. 3, corrected g sin q2
-    b3 = m * (c * q1d * q1d + L * q2d * q2d * cd + g * math.cos(q1))  # Eq. 4 without q2''
-    den = sliding_denominator(sd, cd, k, p)
-    q2dd = (b2 + k * r * b3 - L * cd * (b1 + k * b3)) / den
-    q1dd = (b1 + k * b3 - m * L * (cd - k * sd) * q2dd) / (m * c)
-    N = b3 + m * L * sd * q2dd
-    return q1dd, q2dd, N
-
-
-@njit(cache=True)
-def rolling_accel(q1, q2, q2d, p):
-    """(q2'', N, F) while rolling: Eq. 6, Eq. 4 with q1' = -r q2'/(R-r), and the friction
-    force along a2 that rolling needs (the left side of Eqs. 7-8, times m)."""
-    m, J, r, R, L, g = p[0], p[1], p[2], p[3], p[4], p[5]
-    c = R - r
-    d = q2 - q1
-    cd = math.cos(d)
-    sd = math.sin(d)
-    M = m * (r * r - 2.0 * r * L * cd + L * L) + J
-    q2dd = (-(R / c) * m * r * L * q2d * q2d * sd + m * g * (r * math.sin(q1) - L * math.sin(q2))) / M
-    N = m * (r * r * q2d * q2d / c + L * q2dd * sd + L * q2d * q2d * cd + g * math.cos(q1))
-    F = m * ((L * cd - r) * q2dd - L * q2d * q2d * sd + g * math.sin(q1))
-    return q2dd, N, F
-
-
-@njit(cache=True)
-def rhs(t, y, p, dy):
-    q1, q2, q1d, q2d = y[0], y[1], y[2], y[3]
-    c = p[_R_B] - p[_R_J]
-    dy[0] = q1d
-    dy[1] = q2d
-    if p[_MODE] == ROLLING:
-        q2dd, N, F = rolling_accel(q1, q2, q2d, p)
-        dy[2] = -p[_R_J] / c * q2dd
-        dy[3] = q2dd
-    else:
-        q1dd, q2dd, N = sliding_accel(q1, q2, q1d, q2d, p[_FDIR], p)
-        F = p[_FDIR] * p[_MUK] * N
-        dy[2] = q1dd
-        dy[3] = q2dd
-    dy[4] = F * (c * q1d + p[_R_J] * q2d)  # friction power
-
-
-@njit(cache=True)
-def events(t, y, p, g):
-    """g[0]: mode exit; g[1]: normal force (contact lost at 0); g[2]: slip reversed in transition;
-    g[3]: the sliding equations' distance from their Painlevé singularity, relative, less the margin."""
-    q1, q2, q1d, q2d = y[0], y[1], y[2], y[3]
-    slip = (p[_R_B] - p[_R_J]) * q1d + p[_R_J] * q2d
-    if p[_MODE] == ROLLING:
-        q2dd, N, F = rolling_accel(q1, q2, q2d, p)
-        g[0] = p[_MUS] * N - abs(F)  # stick_limit_reached (falling)
-        g[2] = 1.0
-        g[3] = 1.0
-    else:
-        q1dd, q2dd, N = sliding_accel(q1, q2, q1d, q2d, p[_FDIR], p)
-        s = -p[_FDIR]  # slip direction that this friction opposes
-        if p[_MODE] == SLIDING:
-            g[0] = s * slip - p[_EPS1]  # slip_below_eps_roll (falling)
-            g[2] = 1.0
-        else:
-            g[0] = s * slip - p[_EPS2]  # slip_reached_eps_slip (rising)
-            g[2] = s * slip + p[_EPS1]  # slip went the other way (falling)
-        g[3] = painleve_ratio(q1, q2, p[_FDIR], p) - PAINLEVE_MARGIN  # falling
-    g[1] = N
-
-
-@njit(cache=True)
-def painleve_ratio(q1, q2, friction_dir, p):
-    """`sliding_denominator` over its frictionless value: 1 without friction, 0 at the singularity."""
-    d = q2 - q1
-    sd, cd = math.sin(d), math.cos(d)
-    return sliding_denominator(sd, cd, friction_dir * p[_MUK], p) / (p[_J] + p[_M] * p[_L] * p[_L] * sd * sd)
-
-
-_DIRECTIONS = {
-    SLIDING: np.array([-1.0, -1.0, 0.0, -1.0]),
-    ROLLING: np.array([-1.0, -1.0, 0.0, 0.0]),
-    TRANSITION: np.array([1.0, -1.0, -1.0, -1.0]),
-}
-
-
-@njit(cache=True)
-def _outputs(y, modes, fdirs, p, N_out, slip_out, torque_out):
-    """Normal force, slip speed and friction torque r F about O' of every sample, in its own mode."""
-    c = p[_R_B] - p[_R_J]
-    for i in range(y.shape[0]):
-        q1, q2, q1d, q2d = y[i, 0], y[i, 1], y[i, 2], y[i, 3]
-        if modes[i] == ROLLING:
-            _, N, F = rolling_accel(q1, q2, q2d, p)
-        else:
-            N = sliding_accel(q1, q2, q1d, q2d, fdirs[i], p)[2]
-            F = fdirs[i] * p[_MUK] * N
-        N_out[i] = N
-        torque_out[i] = p[_R_J] * F
-        slip_out[i] = c * q1d + p[_R_J] * q2d
+from ..case import Case
+from ..equations.coulomb import (EVENT_DIRECTIONS, FDIR_SLOT, MODE_SLOT, PHASE_NAMES, ROLLING, SLIDING, TRANSITION,
+                                 events, outputs, painleve_ratio, project_to_rolling, rolling_accel, run_params)
+from ..errors import SimulationError
+from ..solver import dop853
+from ..solver.dispatch import COULOMB
+from ..trajectory import Trajectory
+from .bookkeeping import model_meta, sampling_grid, solver_tolerances
 
 
 def _painleve_text(case: Case, y: np.ndarray, fdir: float, p: np.ndarray) -> str:
@@ -209,32 +44,6 @@ def _painleve_text(case: Case, y: np.ndarray, fdir: float, p: np.ndarray) -> str
             f"J + m L^2 sin^2(q2 - q1) at q2 - q1 = {math.degrees(y[1] - y[0]):.3g} deg; mu_kinetic = {case.mu_kinetic:g} "
             "is too large for this pendulum's m, L, J and r)")
 
-
-def mechanical_energy(case: Case, q1, q2, q1d, q2d):
-    """T + V of the 2-DOF pendulum (V = 0 with O' and B* at the level of O), J."""
-    m, c, L = case.mass, case.clearance, case.arm_length
-    T = 0.5 * m * ((c * q1d) ** 2 + (L * q2d) ** 2 + 2 * c * L * q1d * q2d * np.cos(q2 - q1))
-    T = T + 0.5 * case.centroidal_inertia * q2d**2
-    V = -m * case.gravity * (c * np.cos(q1) + L * np.cos(q2))
-    return T + V
-
-
-def _project_to_rolling(case: Case, y: np.ndarray) -> float:
-    """Remove the slip by a tangential impulse at C; returns the kinetic energy removed.
-
-    With v = (q1', q2'), G = (R-r, r) and mass matrix M, the impulse gives
-    v+ = v - M^-1 G^T (G v) / (G M^-1 G^T), and removes (G v)^2 / (2 G M^-1 G^T).
-    Closed forms below avoid the 1/(R-r)^2 conditioning of M^-1.
-    """
-    m, J, r, L, c = case.mass, case.centroidal_inertia, case.journal_radius, case.arm_length, case.clearance
-    d = y[1] - y[0]
-    cd, sd = math.cos(d), math.sin(d)
-    base = m * L * L * sd * sd + J
-    minv_g = np.array([(m * L * L + J - m * L * r * cd) / (m * c * base), (r - L * cd) / base])
-    gmg = (m * (L * L - 2 * L * r * cd + r * r) + J) / (m * base)
-    slip = c * y[2] + r * y[3]
-    y[2:4] -= minv_g * slip / gmg
-    return 0.5 * slip * slip / gmg
 
 
 def simulate(
@@ -267,7 +76,7 @@ def simulate(
     atol = solver_tolerances(rtol, atol, event_resolution)
     eps1 = 0.0 if eps_limit else case.eps_roll
     eps2 = 0.0 if eps_limit else case.eps_slip
-    p = np.concatenate([params(case), [eps1, eps2, 0.0, 0.0]])
+    p = run_params(case, eps1, eps2)
     c, r = case.clearance, case.journal_radius
 
     y = np.array([case.q1_initial, case.q2_initial, case.q1dot_initial, case.q2dot_initial, 0.0])
@@ -297,7 +106,7 @@ def simulate(
     if abs(slip0) > eps1:
         mode, fdir = SLIDING, -math.copysign(1.0, slip0)
     else:
-        projection_loss += _project_to_rolling(case, y) if slip0 else 0.0
+        projection_loss += project_to_rolling(case, y) if slip0 else 0.0
         mode, fdir = enter_contact(0.0, y)
     g_entry = np.empty(4)
 
@@ -305,12 +114,12 @@ def simulate(
         """(status, why) if the mode entered at (t, y) cannot run, else None.  An event function
         that starts beyond its zero never fires, so N > 0 and the distance from Painleve's
         singularity are checked as each mode starts (the release, and after every switch)."""
-        p[_MODE], p[_FDIR] = mode, fdir
+        p[MODE_SLOT], p[FDIR_SLOT] = mode, fdir
         events(t, y, p, g_entry)
         if g_entry[3] <= 0:
             return 2, _painleve_text(case, y, fdir, p)
         if g_entry[1] <= 0:
-            return 1, f"N = {g_entry[1]:.4g} N <= 0 on entering {_PHASE_NAMES[mode]}"
+            return 1, f"N = {g_entry[1]:.4g} N <= 0 on entering {PHASE_NAMES[mode]}"
         return None
 
     problem = entry_problem(0.0, y, mode, fdir)
@@ -322,7 +131,7 @@ def simulate(
     status, message = 0, "reached t_end"
     new_segment = True
     while True:
-        p[_MODE], p[_FDIR] = mode, fdir
+        p[MODE_SLOT], p[FDIR_SLOT] = mode, fdir
         if new_segment:
             if si == sol_t.size:
                 sol_t, sol_y = np.concatenate([sol_t, sol_t]), np.concatenate([sol_y, sol_y])
@@ -330,8 +139,8 @@ def simulate(
             si += 1
             seg_bounds.append((si - 1, si - 1, mode, fdir))
         g0 = gi
-        code, t_new, y_new, which, gi, si, h, ns, nr = integrator.integrate(
-            kernels.COULOMB, _DIRECTIONS[mode], t, y, t_end, p, rtol, atol, h,
+        code, t_new, y_new, which, gi, si, h, ns, nr = dop853.integrate(
+            COULOMB, EVENT_DIRECTIONS[mode], t, y, t_end, p, rtol, atol, h,
             grid if grid is not None else empty, gi, out_y, sol_t, sol_y, si, 10_000_000, event_resolution)
         n_steps += ns
         n_rhs += nr
@@ -341,15 +150,15 @@ def simulate(
         seg_bounds[-1] = (seg_bounds[-1][0], si, mode, fdir)
         t, y = t_new, y_new.copy()
         new_segment = False
-        if code == integrator.BUFFER_FULL:  # the step was accepted but not stored: store it, go on
+        if code == dop853.BUFFER_FULL:  # the step was accepted but not stored: store it, go on
             sol_t, sol_y = np.concatenate([sol_t, sol_t]), np.concatenate([sol_y, sol_y])
             sol_t[si], sol_y[si] = t, y
             si += 1
             continue
-        if code == integrator.REACHED_END:
+        if code == dop853.REACHED_END:
             break
-        if code != integrator.EVENT:
-            raise SimulationError(f"coulomb: integration failed at t = {t:.9g} s in {_PHASE_NAMES[mode]}: {integrator.failure_text(code)}")
+        if code != dop853.EVENT:
+            raise SimulationError(f"coulomb: integration failed at t = {t:.9g} s in {PHASE_NAMES[mode]}: {dop853.failure_text(code)}")
         if len(log) >= max_events:
             raise SimulationError(
                 f"coulomb: more than max_events={max_events} mode switches by t = {t:.6g} s (Zeno-like chattering); "
@@ -365,7 +174,7 @@ def simulate(
             status, message = 2, f"{_painleve_text(case, y, fdir, p)} at t = {t:.9g} s"
             break
         if mode == SLIDING or (mode == TRANSITION and which == 2):
-            removed = _project_to_rolling(case, y) if eps1 > 0 else 0.0
+            removed = project_to_rolling(case, y) if eps1 > 0 else 0.0
             projection_loss += removed
             log.append({"t": t, "kind": "rolling_entry", "energy_removed": removed})
             mode, fdir = enter_contact(t, y)
@@ -405,8 +214,8 @@ def simulate(
     N = np.empty(t_s.size)
     slip = np.empty(t_s.size)
     torque = np.empty(t_s.size)
-    _outputs(y_s, modes, fdirs, p, N, slip, torque)
-    phase = np.array(_PHASE_NAMES)[modes]
+    outputs(y_s, modes, fdirs, p, N, slip, torque)
+    phase = np.array(PHASE_NAMES)[modes]
     meta = model_meta(
         "coulomb", case, wall0,
         solver={"method": "DOP853 (numba), events on the dense output (Brent)", "rtol": rtol, "atol": atol,

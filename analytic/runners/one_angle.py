@@ -1,5 +1,5 @@
-"""The runner shared by the one-angle models (Eqs. 11-17): the journal centre is fixed
-and the pendulum angle q is the only coordinate.
+"""The runner of the one-angle models (Eqs. 11-17, `analytic.equations.pendulum`): Dahl, the
+friction circle, linear and power-law viscous friction.
 
 State ``y = [q, q', *internal, W]``: the friction work W (W' = -tau_f q') is integrated
 with the motion so that the energy balance closes to integration accuracy.  Every
@@ -14,23 +14,14 @@ import time
 from typing import Callable
 
 import numpy as np
-from numba import njit
 
-from .case import Case
-from .errors import SimulationError
-from . import integrator, kernels
-from .model_run import model_meta, sampling_grid, solver_tolerances
-from .trajectory import Trajectory
-
-DIRECTIONS = np.array([0.0, -1.0])  # g[0] = q' (either way), g[1] = bearing load (falling to 0)
-
-
-@njit(cache=True)
-def pin_load(q, qd, qdd, m, L, g):
-    """|R| of Eq. 13: the resultant of gravity and inertia forces on the journal, N."""
-    x = L * qdd + g * np.sin(q)
-    y = L * qd * qd + g * np.cos(q)
-    return m * np.sqrt(x * x + y * y)
+from ..case import Case
+from ..equations import dahl, friction_circle, viscous
+from ..equations.pendulum import EVENT_DIRECTIONS
+from ..errors import SimulationError
+from ..solver import dispatch, dop853
+from ..trajectory import Trajectory
+from .bookkeeping import model_meta, sampling_grid, solver_tolerances
 
 
 #: A guard against Zeno-like chattering: the paper's 15 s runs have 19 reversals, a 60 s run 80.
@@ -77,8 +68,8 @@ def run(
     t, gi, si, h = 0.0, 0, 0, 0.0
     n_steps = n_rhs = 0
     status, message = 0, "reached t_end"
-    g0 = np.empty(DIRECTIONS.size)
-    kernels.events(kind, 0.0, y, p, g0)
+    g0 = np.empty(EVENT_DIRECTIONS.size)
+    dispatch.events(kind, 0.0, y, p, g0)
     if g0[1] <= 0:
         raise SimulationError(f"{model}: no bearing load at the initial state (N = {g0[1]:.4g} N); the journal is not in contact")
     sign = np.sign(y[1]) if y[1] != 0 else 0.0
@@ -105,21 +96,21 @@ def run(
             sol_t, sol_y = np.concatenate([sol_t, sol_t]), np.concatenate([sol_y, sol_y])
         sol_t[si], sol_y[si] = t, y
         si += 1
-        code, t, y_new, which, gi, si, h, ns, nr = integrator.integrate(
-            kind, DIRECTIONS, t, y, t_end, p, rtol, atol, h,
+        code, t, y_new, which, gi, si, h, ns, nr = dop853.integrate(
+            kind, EVENT_DIRECTIONS, t, y, t_end, p, rtol, atol, h,
             grid if grid is not None else empty, gi, out_y, sol_t, sol_y, si, 10_000_000, event_resolution)
         y = y_new.copy()
         n_steps += ns
         n_rhs += nr
         if progress is not None:
             progress(t, t_end)
-        if code == integrator.BUFFER_FULL:  # the step was accepted but not stored: it is the restart point
+        if code == dop853.BUFFER_FULL:  # the step was accepted but not stored: it is the restart point
             sol_t, sol_y = np.concatenate([sol_t, sol_t]), np.concatenate([sol_y, sol_y])
             continue
-        if code == integrator.REACHED_END:
+        if code == dop853.REACHED_END:
             break
-        if code != integrator.EVENT:
-            raise SimulationError(f"{model}: integration failed at t = {t:.9g} s: {integrator.failure_text(code)}")
+        if code != dop853.EVENT:
+            raise SimulationError(f"{model}: integration failed at t = {t:.9g} s: {dop853.failure_text(code)}")
         if which == 1:
             events_log.append({"t": t, "kind": "contact_lost"})
             status, message = 1, f"bearing load reached zero at t = {t:.9g} s"
@@ -167,10 +158,47 @@ def _start_direction(kind: int, y: np.ndarray, p: np.ndarray) -> float:
     accel = []
     for trial in (1.0, -1.0):
         p[-1] = trial
-        kernels.rhs(kind, 0.0, y, p, dy)
+        dispatch.rhs(kind, 0.0, y, p, dy)
         if np.sign(dy[1]) == trial:
             return trial
         accel.append(dy[1])
     if accel == [0.0, 0.0]:
         return 0.0
     raise SimulationError(f"one-angle model: no consistent direction of motion from rest at q = {y[0]:.6g} rad")
+
+
+def simulate_dahl(case: Case, t_end: float = 15.0, sample_dt: float | None = 1e-4, rtol: float = 1e-10,
+                  atol: float | None = None, tau_initial: float = 0.0, progress=None) -> Trajectory:
+    """Run Eqs. 11-12 from the case's q2 initial state with tau(0) = `tau_initial` (N m)."""
+    return run("dahl", case, dispatch.DAHL, dahl.params(case), [tau_initial], dahl.outputs,
+               lambda y, p: False, t_end=t_end, sample_dt=sample_dt, rtol=rtol, atol=atol,
+               options={"tau_initial": tau_initial}, progress=progress)
+
+
+def simulate_friction_circle(case: Case, t_end: float = 15.0, sample_dt: float | None = 1e-4, rtol: float = 1e-10,
+                             atol: float | None = None, progress=None) -> Trajectory:
+    """Run Eq. 14 from the case's q2 initial state."""
+    friction_circle.check_case(case)
+    return run("friction-circle", case, dispatch.FRICTION_CIRCLE, friction_circle.params(case), [],
+               friction_circle.outputs, friction_circle.stays_stuck, t_end=t_end, sample_dt=sample_dt, rtol=rtol,
+               atol=atol, progress=progress)
+
+
+def _never_stuck(y, p) -> bool:
+    return False
+
+
+def simulate_viscous(case: Case, t_end: float = 15.0, sample_dt: float | None = 1e-4, rtol: float = 1e-10,
+                     atol: float | None = None, progress=None) -> Trajectory:
+    """Run Eq. 17 with c = case.viscous_coefficient."""
+    return run("viscous", case, dispatch.VISCOUS_LINEAR, viscous.params(case), [], viscous.outputs_linear, _never_stuck,
+               t_end=t_end, sample_dt=sample_dt, rtol=rtol, atol=atol, progress=progress)
+
+
+def simulate_viscous_power(case: Case, t_end: float = 15.0, sample_dt: float | None = 1e-4, rtol: float = 1e-10,
+                           atol: float | None = None, exponent: float | None = None, progress=None) -> Trajectory:
+    """Run Eqs. 15-16 with k = `exponent` (default case.viscous_exponent)."""
+    p = viscous.params(case, exponent)
+    return run("viscous-power", case, dispatch.VISCOUS_POWER, p, [], viscous.outputs_power, _never_stuck,
+               t_end=t_end, sample_dt=sample_dt, rtol=rtol, atol=atol, options={"exponent": float(p[6])},
+               progress=progress)

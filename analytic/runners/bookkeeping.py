@@ -1,4 +1,4 @@
-"""Bookkeeping shared by the reference models: output grid, versions and `meta`."""
+"""Bookkeeping shared by the reference runners: output grid, solver options, versions and `meta`."""
 
 from __future__ import annotations
 
@@ -11,9 +11,9 @@ from typing import Any
 
 import numpy as np
 
-from .case import Case
-from .errors import CaseError
-from .trajectory import uniform_grid
+from ..case import Case
+from ..errors import CaseError
+from ..trajectory import uniform_grid
 
 
 def sampling_grid(t_end: float, sample_dt: float | None) -> np.ndarray | None:

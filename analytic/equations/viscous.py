@@ -17,11 +17,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from . import kernels, one_angle
-from .case import Case
-
-DESCRIPTION_LINEAR = "Linear viscous friction c q' (Eq. 17), one angle"
-DESCRIPTION_POWER = "Power-law viscous friction (Eqs. 15-16), one angle"
+from ..case import Case
 
 
 def params(case: Case, exponent: float | None = None) -> np.ndarray:
@@ -74,7 +70,8 @@ def _load(y, p):
     return p[2] * (p[3] * y[:, 1] ** 2 + p[4] * np.cos(y[:, 0]))
 
 
-def _outputs_linear(y, p):
+def outputs_linear(y, p):
+    """(bearing load of Eq. 16, friction torque of Eq. 17 on the pendulum) per sample."""
     return _load(y, p), -p[7] * y[:, 1]
 
 
@@ -86,25 +83,7 @@ def _torques(y, p):
     return out
 
 
-def _outputs_power(y, p):
+def outputs_power(y, p):
+    """(bearing load of Eq. 16, friction torque of Eq. 15 on the pendulum) per sample."""
     return _load(y, p), -_torques(y, p)
 
-
-def _never_stuck(y, p) -> bool:
-    return False
-
-
-def simulate_linear(case: Case, t_end: float = 15.0, sample_dt: float | None = 1e-4, rtol: float = 1e-10,
-                    atol: float | None = None, progress=None):
-    """Run Eq. 17 with c = case.viscous_coefficient."""
-    return one_angle.run("viscous", case, kernels.VISCOUS_LINEAR, params(case), [], _outputs_linear, _never_stuck,
-                         t_end=t_end, sample_dt=sample_dt, rtol=rtol, atol=atol, progress=progress)
-
-
-def simulate_power_law(case: Case, t_end: float = 15.0, sample_dt: float | None = 1e-4, rtol: float = 1e-10,
-                       atol: float | None = None, exponent: float | None = None, progress=None):
-    """Run Eqs. 15-16 with k = `exponent` (default case.viscous_exponent)."""
-    p = params(case, exponent)
-    return one_angle.run("viscous-power", case, kernels.VISCOUS_POWER, p, [], _outputs_power, _never_stuck,
-                         t_end=t_end, sample_dt=sample_dt, rtol=rtol, atol=atol, options={"exponent": float(p[6])},
-                         progress=progress)

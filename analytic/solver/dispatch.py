@@ -1,15 +1,17 @@
-"""One entry point to every model's compiled equations, selected by an integer kind.
+"""One compiled entry point to every model's equations, selected by an integer kind.
 
-`analytic.integrator` calls ``rhs(kind, t, y, p, dy)`` and ``events(kind, t, y, p, g)``.
-The model modules are imported as modules and their functions looked up when numba
-compiles, so the import order of the model modules does not matter.
+`analytic.solver.dop853` calls ``rhs(kind, t, y, p, dy)`` and ``events(kind, t, y, p, g)``.
+The kinds are this module's: the equation modules know nothing of each other or of the
+solver.  (Passing the model functions themselves to the integrator would defeat numba's
+on-disk cache, whose index keys a function argument by its address: every process would
+recompile.)
 """
 
 from __future__ import annotations
 
 from numba import njit
 
-from . import coulomb, dahl, friction_circle, viscous
+from ..equations import coulomb, dahl, friction_circle, viscous
 
 COULOMB, DAHL, FRICTION_CIRCLE, VISCOUS_LINEAR, VISCOUS_POWER = range(5)
 

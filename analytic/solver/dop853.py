@@ -12,7 +12,7 @@ the same error estimate and step-size control) inside numba, together with:
   ``g(u(t)) = 0`` on the dense output with Brent's method to the round-off limit
   of t, so a mode switch is found where it happens, not at the end of a step.
 
-Models are selected by an integer ``kind`` (`analytic.kernels`), whose jitted
+Models are selected by an integer ``kind`` (`analytic.solver.dispatch`), whose jitted
 ``rhs(kind, t, y, p, dy)`` writes ``dy`` and ``events(kind, t, y, p, g)`` writes one value
 per event into ``g``.  (Passing the functions themselves would defeat numba's on-disk
 cache, whose index keys a function argument by its address: every process would
@@ -28,7 +28,7 @@ import numpy as np
 from numba import njit
 from scipy.integrate._ivp import dop853_coefficients as _dop
 
-from . import kernels
+from . import dispatch
 
 N_STAGES = _dop.N_STAGES
 A = np.ascontiguousarray(_dop.A, dtype=np.float64)
@@ -66,7 +66,7 @@ def _stage(kind, t, y, h, p, K, s, ytmp):
         for k in range(s):
             acc += A[s, k] * K[k, j]
         ytmp[j] = y[j] + h * acc
-    kernels.rhs(kind, t + C[s] * h, ytmp, p, K[s])
+    dispatch.rhs(kind, t + C[s] * h, ytmp, p, K[s])
 
 
 @njit(cache=True)
@@ -82,7 +82,7 @@ def _rk_step(kind, t, y, f, h, p, K, ytmp):
         for k in range(N_STAGES):
             acc += B[k] * K[k, j]
         y_new[j] = y[j] + h * acc
-    kernels.rhs(kind, t + h, y_new, p, K[N_STAGES])
+    dispatch.rhs(kind, t + h, y_new, p, K[N_STAGES])
     return y_new
 
 
@@ -140,7 +140,7 @@ def _interp(F, y_old, x, out):
 
 @njit(cache=True)
 def _event_value(kind, t, y, p, g, i):
-    kernels.events(kind, t, y, p, g)
+    dispatch.events(kind, t, y, p, g)
     return g[i]
 
 
@@ -236,9 +236,9 @@ def integrate(kind, direction, t0, y0, t_end, p, rtol, atol, h0, grid, gi, out_y
     t = t0
     y = y0.copy()
     f = np.empty(n)
-    kernels.rhs(kind, t, y, p, f)
+    dispatch.rhs(kind, t, y, p, f)
     n_rhs = 1
-    kernels.events(kind, t, y, p, g_old)
+    dispatch.events(kind, t, y, p, g_old)
     h_abs = h0
     if h_abs <= 0.0:  # Hairer & Wanner's starting step, as in scipy
         d0 = 0.0
@@ -291,7 +291,7 @@ def integrate(kind, direction, t0, y0, t_end, p, rtol, atol, h0, grid, gi, out_y
             rejected = True
         n_steps += 1
         f_new = K[N_STAGES].copy()
-        kernels.events(kind, t_new, y_new, p, g_new)
+        dispatch.events(kind, t_new, y_new, p, g_new)
         # earliest event in this step: the step is cut into pieces no longer than
         # event_resolution and the event functions checked at each cut on the dense
         # output, so an excursion through zero and back within one long step is found
@@ -308,7 +308,7 @@ def integrate(kind, direction, t0, y0, t_end, p, rtol, atol, h0, grid, gi, out_y
             xb = k / n_sub
             if k < n_sub:
                 _interp(F, y, xb, ybuf)
-                kernels.events(kind, t + xb * h, ybuf, p, g_b)
+                dispatch.events(kind, t + xb * h, ybuf, p, g_b)
             else:
                 g_b[:] = g_new
             for i in range(n_ev):

@@ -1,0 +1,23 @@
+"""What the one-angle models (Eqs. 11-17) share: the journal centre is fixed and the pendulum
+angle q is the only coordinate.
+
+Their state is ``y = [q, q', *internal, W]`` (W the friction work, W' = -tau_f q'), and their
+event functions (``events`` in each model) have one layout: g[0] = q' (a reversal, either
+way), g[1] = the bearing load (contact lost when it falls to zero).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+#: The crossing direction of each one-angle event function: g[0] either way, g[1] falling.
+EVENT_DIRECTIONS = np.array([0.0, -1.0])
+
+
+@njit(cache=True)
+def pin_load(q, qd, qdd, m, L, g):
+    """|R| of Eq. 13: the resultant of gravity and inertia forces on the journal, N."""
+    x = L * qdd + g * np.sin(q)
+    y = L * qd * qd + g * np.cos(q)
+    return m * np.sqrt(x * x + y * y)
