@@ -178,6 +178,11 @@ class Case:
             raise CaseError(key, "unknown case key")
         return replace(self, **values)
 
+    def changes_to(self, other: "Case") -> dict[str, tuple[float, float]]:
+        """The physical values `other` changes: {key: (this case's value, other's)}."""
+        a, b = self.physical(), other.physical()
+        return {k: (a[k], b[k]) for k in a if a[k] != b[k]}
+
     def physical(self) -> dict[str, float]:
         """The physical values only (no name, source or engine settings), in SI."""
         return {key: getattr(self, key) for key in DIMENSIONS}
@@ -194,3 +199,7 @@ class Case:
         """Inverse of `to_dict`."""
         data = {k: v for k, v in data.items() if k != "unit_system"}
         return cls(**data)
+
+    def __reduce__(self):
+        """Pickled as its dict (its read-only mappings are not picklable themselves)."""
+        return (Case.from_dict, (self.to_dict(),))

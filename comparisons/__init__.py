@@ -1,5 +1,18 @@
 """The harness: cases with units, every model and engine by name, metrics, reports.
 
+Subpackages by job, each importing only those below it (import-linter holds the layers,
+``pyproject.toml``):
+
+* ``cli``: the ``bearing-crosscheck`` command line;
+* ``sweeps``: parameter sweeps, locally or on Dask;
+* ``report``: the validation report (the comparison plan, the paper's claims, tables,
+  figures, HTML, Markdown and JSON); ``regression``: baselines, drift, ``check`` and the
+  engine-version matrix;
+* ``run``: how any model or engine is run (registry, harness, the child-process runner,
+  provenance, the contract checks); ``metrics``: the discrepancy metrics and their tolerances;
+* ``units`` (case files with units -> `Case`), ``plotting`` (figures shared with the notebooks)
+  and ``formatting`` (numbers and tables as text).
+
 >>> from comparisons import load_case, simulate
 >>> tr = simulate("coulomb", load_case("paper"), t_end=0.05)
 >>> tr.source, tr.meta["status"]
@@ -9,7 +22,7 @@
 from analytic.case import Case
 from analytic.trajectory import Trajectory
 
-from .harness import simulate
+from .run.harness import simulate
 from .units import load_case
 
 __all__ = ["Case", "Trajectory", "load_case", "simulate"]

@@ -84,7 +84,7 @@ def _count(value: int | None, flag: str) -> int | None:
 
 
 def cmd_models(args) -> int:
-    from . import registry
+    from .run import registry
 
     rows = registry.describe()
     width = max(len(r["name"]) for r in rows)
@@ -94,7 +94,8 @@ def cmd_models(args) -> int:
 
 
 def cmd_simulate(args) -> int:
-    from . import plotting, registry
+    from . import plotting
+    from .run import registry
     from .units import load_case
 
     case = load_case(args.case, **_overrides(args.set))
@@ -135,7 +136,8 @@ def cmd_simulate(args) -> int:
 def cmd_report(args) -> int:
     """Run the comparison and write the report; 0 all pass, 1 some fail (report still written), 2 bad input."""
     from . import report
-    from .comparison import ClearanceStudy, Comparison, WorkPrecision, run_comparison
+    from .report import ClearanceStudy, Comparison, WorkPrecision, run_comparison
+    from .run.progress import ProgressPrinter
 
     models = None if args.models is None else [m.strip() for m in args.models.split(",") if m.strip()]
     _positive(args.t_end, "--t-end")
@@ -153,7 +155,7 @@ def cmd_report(args) -> int:
     case = load_case(comp.case, **dict(comp.overrides))  # bad input fails here, before anything runs
     default = Path("reports") / (case.name + ("-modified" if comp.overrides else ""))  # never the committed example
     outdir = _output_dir(args.output if args.output else default, "-o")
-    printer = report.ProgressPrinter()
+    printer = ProgressPrinter()
     try:
         result = run_comparison(comp, jobs=args.jobs, timeout=args.timeout, progress=printer)
     finally:
@@ -161,7 +163,7 @@ def cmd_report(args) -> int:
     print("writing figures and tables ...", file=sys.stderr)
     report.write_report(result, outdir, snippet=args.readme_snippet)
     print(report.summary_text(result, outdir))
-    return report.exit_code(result)
+    return result.exit_code
 
 
 def cmd_compare(args) -> int:
@@ -222,7 +224,7 @@ def cmd_sweep(args) -> int:
     out = _output_dir(args.output if args.output else Path("reports") / "sweeps" / "_".join(params), "-o")
     executor, close = sweeps.make_executor(args.executor, args.scheduler, args.workers)
     try:
-        rows = sweeps.run_sweep(tasks, out, executor=executor)
+        rows = sweeps.run_sweep(tasks, out, executor=executor, workers=args.workers)
     finally:
         close()
     failed = [r for r in rows if r["status"] == "failed"]
@@ -246,28 +248,28 @@ def cmd_baseline(args) -> int:
     """Record a regression baseline; 0 written, 1 a run failed (nothing written), 2 bad input."""
     import shlex
 
-    from . import baselines
+    from . import regression
     from .units import load_case
 
     _positive(args.t_end, "--t-end")
     _positive(args.timeout, "--timeout")
     overrides = _overrides(args.set)
     case = load_case(args.case, **overrides)
-    path = _output_file(args.output, "-o") if args.output else baselines.default_path(case.name)
+    path = _output_file(args.output, "-o") if args.output else regression.default_path(case.name)
     if path.suffix != ".json":
-        raise BearingError(f"-o {str(path)!r}: a baseline is a .json file (its curves go to {baselines.curves_dir(path)}/)")
+        raise BearingError(f"-o {str(path)!r}: a baseline is a .json file (its curves go to {regression.curves_dir(path)}/)")
     command = "bearing-crosscheck baseline " + " ".join(shlex.quote(a) for a in (
         ["--case", str(args.case)] + [x for kv in args.set for x in ("--set", kv)]
         + (["--engines", args.engines] if args.engines else []) + ["--t-end", f"{args.t_end:g}"]
         + (["-o", str(args.output)] if args.output else [])))
     if args.engines:
-        baselines.check_mergeable(path, case.name, args.t_end)  # before anything runs
-    doc, curves = baselines.record_baseline(args.case, _names(args.engines), t_end=args.t_end, timeout=args.timeout,
+        regression.check_mergeable(path, case.name, args.t_end)  # before anything runs
+    doc, curves = regression.record_baseline(args.case, _names(args.engines), t_end=args.t_end, timeout=args.timeout,
                                             overrides=overrides, command=command)
     if args.engines:
-        doc, curves = baselines.merge_into(path, doc, curves)
-    baselines.write_baseline(doc, curves, path)
-    folder = baselines.curves_dir(path)
+        doc, curves = regression.merge_into(path, doc, curves)
+    regression.write_baseline(doc, curves, path)
+    folder = regression.curves_dir(path)
     sizes = ", ".join(f"{e} {(folder / doc['engines'][e]['curves']['file']).stat().st_size / 1024:.0f} KiB" for e in curves)
     print(f"baseline for case {case.name!r} ({', '.join(doc['engines'])}) written to {path} ({path.stat().st_size / 1024:.0f} KiB); "
           f"curves in {folder}/: {sizes}")
@@ -276,16 +278,16 @@ def cmd_baseline(args) -> int:
 
 def cmd_check(args) -> int:
     """Re-run and compare with a baseline; 0 no drift, 1 drift or a failed run, 2 bad input or a broken baseline."""
-    from . import baselines
+    from . import regression
 
     _positive(args.timeout, "--timeout")
     if args.report:
         _output_dir(args.report, "--report")
-    result = baselines.run_check(args.baseline, args.case, _names(args.engines), _overrides(args.set), timeout=args.timeout,
+    result = regression.run_check(args.baseline, args.case, _names(args.engines), _overrides(args.set), timeout=args.timeout,
                                  write_obtained=not args.no_obtained)
-    print(baselines.drift_table(result, all_rows=args.all))
+    print(regression.drift_table(result, all_rows=args.all))
     if args.report:
-        files = baselines.write_check_report(result, args.report)
+        files = regression.write_check_report(result, args.report)
         print(f"report: {', '.join(str(f) for f in files)}")
     for e in result.engines:
         if e.obtained:
@@ -298,7 +300,7 @@ def cmd_engine_matrix(args) -> int:
     that does not install or run, 2 bad input or broken isolation."""
     import shlex
 
-    from . import engine_matrix
+    from .regression import matrix as engine_matrix
 
     versions = engine_matrix.parse_versions(args.versions)
     _positive(args.t_end, "--t-end")

@@ -1,10 +1,11 @@
 """Parameter sweeps: every run a pure (case, model, overrides) task, local or on Dask.
 
 A sweep is the cartesian product (or, with ``product=False``, the zip) of parameter
-values over a list of models.  Each task is a pure function of its inputs: the same
-task gives the same row wherever it runs, so a sweep on a `ProcessPoolExecutor` and
-on a Dask cluster (``Client.get_executor()``: any `concurrent.futures.Executor`, one code
-path) give identical tables.  Results go to ``DIR/tasks/<id>.json`` as they finish and a
+values over a list of models.  Each task is a pure function of its inputs (`run_task`): the
+same task gives the same row wherever it runs, so a local sweep (the one child-process runner,
+`comparisons.run.runner`, a forked child per task with its timeout) and one on a Dask
+cluster (``Client.get_executor()``, or any `concurrent.futures.Executor`, which runs the task in
+its own worker) give identical tables.  Results go to ``DIR/tasks/<id>.json`` as they finish and a
 re-run skips finished tasks (resumable); a failed task is recorded with its error and
 does not stop the sweep.  ``DIR/sweep.csv`` gathers one row per task (wall times apart,
 in ``DIR/timings.csv``), trajectories are in ``DIR/trajectories/``, and one summary
@@ -18,12 +19,10 @@ import hashlib
 import io
 import itertools
 import json
-import math
-import multiprocessing as mp
 import os
 import sys
 import time
-from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
+from concurrent.futures import Executor, as_completed
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Iterable, Mapping, Sequence
@@ -31,7 +30,13 @@ from typing import Any, Iterable, Mapping, Sequence
 import numpy as np
 
 from analytic.errors import BearingError, CaseError
-from analytic.trajectory import Trajectory, atomic_write
+from analytic.trajectory import atomic_write
+
+from .metrics import motion_summary
+from .run import registry
+from .run.provenance import software
+from .run.runner import Job, RunFailure, run_here, run_jobs, simulation, warm_up
+from .units import load_case
 
 #: Columns of the sweep table, after the task's own (task id, model, parameters).
 METRIC_COLUMNS = (
@@ -59,14 +64,6 @@ class SweepTask:
         return hashlib.sha256(blob.encode()).hexdigest()[:16]
 
 
-def software(model: str) -> dict[str, str]:
-    """The installed versions a model's results depend on (read from package metadata, no import)."""
-    from analytic.runners.bookkeeping import library_versions
-    from engines import REQUIRES
-
-    return library_versions("bearing-crosscheck", "numpy", *([REQUIRES[model][0]] if model in REQUIRES else ["scipy", "numba"]))
-
-
 def parse_param(spec: str) -> tuple[str, list[str]]:
     """``"bearing_radius=1.002 in,1.05 in"`` -> (``bearing_radius``, [``"1.002 in"``, ``"1.05 in"``])."""
     name, sep, values = spec.partition("=")
@@ -92,82 +89,24 @@ def design(models: Sequence[str], params: Mapping[str, Sequence[str]], *, produc
 
 def _check_inputs(tasks: Sequence[SweepTask]) -> None:
     """Bad input fails before any run: unknown models, bad values (a one-line CaseError)."""
-    from . import registry
-    from .units import load_case
-
     for task in tasks:
         registry.kind(task.model)
         load_case(task.case, **dict(task.overrides))
-
-
-def task_metrics(case, tr: Trajectory) -> dict[str, Any]:
-    """The sweep's summary of one trajectory (the paper's closing claim, and the decay)."""
-    from . import metrics
-
-    ends = metrics.swing_ends(tr.t, tr.q2, tr.q2dot, min_separation=0.25 * math.pi / metrics.pendulum_frequency(case))
-    amp = np.abs(ends.q2)
-    runs = metrics.phase_runs(tr.t, tr.phase, "rolling")
-    per_end = metrics.rolling_time_near(ends.t[1:], runs) if len(ends) > 1 else np.zeros(0)
-    freq = None
-    if np.all(np.isfinite(tr.q1)):
-        dt = metrics.sampling_step(tr)
-        f1 = metrics.contact_mode_frequency(case)
-        if f1 < 0.5 / dt:
-            grid = np.arange(int(tr.t[-1] / dt) + 1) * dt
-            even = tr.resample(grid)
-            freq = metrics.mean_frequency(metrics.fast_part(even.q1, dt, f1), dt, mask=even.phase == "sliding",
-                                          trim=int(2 / (f1 * dt)) + 1)
-    return {
-        "final_amplitude_deg": float(np.degrees(amp[-1])) if amp.size else None,
-        "mean_loss_per_half_swing_deg": float(np.degrees(np.mean(-np.diff(amp)))) if amp.size > 1 else None,
-        "swing_ends": int(len(ends)),
-        "rolling_phases": int(len(runs)),
-        "total_rolling_s": float(np.sum(runs[:, 1] - runs[:, 0])) if len(runs) else 0.0,
-        "mean_rolling_per_swing_end_ms": float(1e3 * np.mean(per_end)) if per_end.size else None,
-        "q1_frequency_hz": freq,
-    }
 
 
 def _round(value: Any) -> Any:
     return float(f"{value:.12g}") if isinstance(value, float) else value
 
 
-_WARM: set[str] = set()
-
-
-def _warm_up(model: str, case) -> None:
-    """Load a model's compiled kernels (or its engine) once per worker process, so the forked
-    child of every task inherits them instead of loading them again (~0.5 s a task)."""
-    if model in _WARM:
-        return
-    from . import registry
-
-    try:
-        registry.get(model).simulate(case, t_end=1e-3, sample_dt=1e-4)
-    except Exception:  # the task itself will report what is wrong
-        pass
-    _WARM.add(model)
-
-
 def run_task(task: SweepTask, out_dir: str | None = None) -> dict[str, Any]:
-    """Run one task and return its row (never raises for a failed run: the row says why).
-
-    In a process that may have children, the run is isolated (`run_isolated`, with the
-    task's timeout); in a daemonic worker (Dask's) it runs in the worker itself (`run_here`).
-    """
-    from .isolation import RunFailure, run_here, run_isolated
-    from .units import load_case
-
+    """Run one task in this process (`run_here`, its timeout checked as the run reports progress)
+    and return its row, never raising for a failed run: the row says why.  Locally each task is a
+    forked child of the runner, on Dask a worker's call; the row and its files are the same."""
     wall0 = time.perf_counter()
     row: dict[str, Any] = {"task_id": task.task_id, "model": task.model, **dict(task.overrides)}
     try:
         case = load_case(task.case, **dict(task.overrides))
-        options = dict(task.options)
-        if mp.current_process().daemon:
-            out = run_here(task.model, case, task.t_end, timeout=task.timeout, **options)
-        else:
-            _warm_up(task.model, case)
-            out = run_isolated(task.model, case, task.t_end, timeout=task.timeout, **options)
+        out = run_here(task.model, case, task.t_end, timeout=task.timeout, **dict(task.options))
     except BearingError as exc:  # the task's case
         out = RunFailure(task.model, "bad-input", str(exc).splitlines()[0], time.perf_counter() - wall0)
     if isinstance(out, RunFailure):
@@ -175,7 +114,7 @@ def run_task(task: SweepTask, out_dir: str | None = None) -> dict[str, Any]:
     else:
         stopped = out.meta.get("status", 0) != 0
         row.update({"status": "stopped" if stopped else "ok", "error": out.meta.get("message", "") if stopped else ""},
-                   **{k: _round(v) for k, v in task_metrics(case, out).items()})
+                   **{k: _round(v) for k, v in motion_summary(case, out).items()})
         row["versions"] = "; ".join(f"{k} {v}" for k, v in sorted(out.meta.get("versions", {}).items()))
         if out_dir is not None:
             out.to_csv(Path(out_dir) / "trajectories" / f"{task.task_id}.csv.gz")
@@ -186,12 +125,11 @@ def run_task(task: SweepTask, out_dir: str | None = None) -> dict[str, Any]:
 
 
 def make_executor(kind: str = "local", scheduler: str | None = None, workers: int | None = None):
-    """(executor, closer): ``local`` is a process pool over all cores; ``dask`` a distributed
-    client on `scheduler` (``tcp://host:8786``) or on a new `LocalCluster`."""
+    """(executor, closer): ``local`` is no executor (`run_sweep` uses the child-process runner over
+    `workers` processes, default all cores); ``dask`` a distributed client on `scheduler`
+    (``tcp://host:8786``) or on a new `LocalCluster`."""
     if kind == "local":
-        # fork: the workers inherit the loaded kernels and need no __main__ guard in user scripts
-        pool = ProcessPoolExecutor(max_workers=workers or os.cpu_count(), mp_context=mp.get_context("fork"))
-        return pool, pool.shutdown
+        return None, lambda: None
     if kind == "dask":
         try:
             from distributed import Client, LocalCluster
@@ -216,8 +154,12 @@ def make_executor(kind: str = "local", scheduler: str | None = None, workers: in
 
 
 def run_sweep(tasks: Sequence[SweepTask], out_dir: str | Path, executor: Executor | None = None,
-              progress: bool = True) -> list[dict[str, Any]]:
-    """Run the tasks not already finished in `out_dir`; return all rows in task order."""
+              progress: bool = True, workers: int | None = None) -> list[dict[str, Any]]:
+    """Run the tasks not already finished in `out_dir`; return all rows in task order.
+
+    Without an `executor`, each task runs in a forked child of the one runner, `workers` at a
+    time (default: all cores), with the task's timeout; with one (Dask's), in its workers.
+    """
     _check_inputs(tasks)
     out = Path(out_dir)
     for sub in ("tasks", "trajectories", "figures"):
@@ -232,41 +174,71 @@ def run_sweep(tasks: Sequence[SweepTask], out_dir: str | Path, executor: Executo
                 done.unlink()  # a damaged record is run again
     todo = [t for t in tasks if t.task_id not in rows]
     if todo:
-        own, close = (None, None) if executor is not None else make_executor()
-        ex = executor or own
         from tqdm import tqdm
 
-        futures = {ex.submit(run_task, t, str(out)): t for t in todo}  # before the bar's thread starts
         bar = tqdm(total=len(tasks), initial=len(tasks) - len(todo), desc="sweep", unit="task", disable=not progress or None)
-        failures, finished = 0, len(tasks) - len(todo)
+        tally = {"failed": 0, "finished": len(tasks) - len(todo)}
+
+        def finished(task: SweepTask, row: dict[str, Any]) -> None:
+            rows[task.task_id] = row
+            tally["failed"] += row["status"] == "failed"
+            tally["finished"] += 1
+            bar.update(1)
+            bar.set_postfix(failed=tally["failed"])
+            if progress and bar.disable:  # not a terminal (a CI log): one line per task instead of the bar
+                given = ", ".join(f"{k}={v}" for k, v in task.overrides)
+                print(f"[{tally['finished']}/{len(tasks)}] {task.model} {given}: {row['status']}"
+                      + (f" ({row['error']})" if row.get("error") else ""), file=sys.stderr, flush=True)
+
         try:
-            for fut in as_completed(futures):
-                task = futures[fut]
-                try:
-                    row = fut.result()
-                except Exception as exc:  # the worker itself died (e.g. a Dask KilledWorker)
-                    row = {"task_id": task.task_id, "model": task.model, **dict(task.overrides),
-                           **{k: None for k in METRIC_COLUMNS}, "status": "failed",
-                           "error": f"worker: {type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''}"}
-                    atomic_write(out / "tasks" / f"{task.task_id}.json", json.dumps(row, sort_keys=True))
-                failures += row["status"] == "failed"
-                finished += 1
-                rows[task.task_id] = row
-                bar.update(1)
-                bar.set_postfix(failed=failures)
-                if progress and bar.disable:  # not a terminal (a CI log): one line per task instead of the bar
-                    given = ", ".join(f"{k}={v}" for k, v in task.overrides)
-                    print(f"[{finished}/{len(tasks)}] {task.model} {given}: {row['status']}"
-                          + (f" ({row['error']})" if row.get("error") else ""), file=sys.stderr, flush=True)
+            if executor is None:
+                _run_local(todo, out, workers, finished)
+            else:
+                _run_on(executor, todo, out, finished)
         finally:
             bar.close()
-            if close is not None:
-                close()
     ordered = [rows[t.task_id] for t in tasks]
     write_table(ordered, out)
     for name in dict(tasks[0].overrides) if tasks else []:
         summary_figure(ordered, name, out / "figures" / f"{name}.png")
     return ordered
+
+
+def _failed_row(task: SweepTask, out: Path, why: str) -> dict[str, Any]:
+    """The row of a task whose worker gave no row (it died, or outlived its timeout), recorded."""
+    row = {"task_id": task.task_id, "model": task.model, **dict(task.overrides), **{k: None for k in METRIC_COLUMNS},
+           "status": "failed", "error": why}
+    atomic_write(out / "tasks" / f"{task.task_id}.json", json.dumps(row, sort_keys=True))
+    return row
+
+
+def _run_local(todo: Sequence[SweepTask], out: Path, workers: int | None, finished) -> None:
+    """Every task in a forked child of the runner, the compiled kernels of each model loaded once here first."""
+    first = {t.model: t for t in reversed(todo)}
+    warm_up([simulation(t.model, t.model, load_case(t.case, **dict(t.overrides)), t.t_end) for t in first.values()])
+    by_id = {t.task_id: t for t in todo}
+
+    def done(event: str, job: Job, info: dict[str, Any]) -> None:
+        if event != "done":
+            return
+        o, task = info["outcome"], by_id[job.key]
+        finished(task, o.value if o.ok else _failed_row(task, out, f"{o.status}: {o.message}"))
+
+    timeout = max((t.timeout for t in todo if t.timeout is not None), default=None)
+    run_jobs([Job(t.task_id, run_task, (t, str(out)), label=t.task_id) for t in todo], workers=workers or os.cpu_count() or 1,
+             timeout=None if timeout is None else timeout + 30.0, events=done)
+
+
+def _run_on(executor: Executor, todo: Sequence[SweepTask], out: Path, finished) -> None:
+    """Every task submitted to `executor` (a Dask client's), which runs `run_task` in its workers."""
+    futures = {executor.submit(run_task, t, str(out)): t for t in todo}
+    for fut in as_completed(futures):
+        task = futures[fut]
+        try:
+            row = fut.result()
+        except Exception as exc:  # the worker itself died (e.g. a Dask KilledWorker)
+            row = _failed_row(task, out, f"worker: {type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''}")
+        finished(task, row)
 
 
 def table_columns(rows: Iterable[Mapping[str, Any]]) -> list[str]:

@@ -19,7 +19,7 @@ from typing import Any, Mapping
 
 from analytic.case import DIMENSIONS, Case
 from analytic.errors import CaseError
-from engines import ENGINES
+import engines
 from engines.base import SETTING_UNITS
 
 CASES_DIR = Path(__file__).parent / "cases"
@@ -103,7 +103,7 @@ def _example_unit(unit: str | None) -> str:
 def flatten(data: Mapping[str, Any], where: str) -> tuple[dict[str, Any], dict[str, dict[str, Any]]]:
     """Flat case keys and the engines tables of a parsed TOML document."""
     flat: dict[str, Any] = {}
-    engines: dict[str, dict[str, Any]] = {}
+    tables: dict[str, dict[str, Any]] = {}
     for key, value in data.items():
         if key == "tolerances":  # read by `load_tolerances`, not part of the Case
             if not isinstance(value, dict):
@@ -112,7 +112,7 @@ def flatten(data: Mapping[str, Any], where: str) -> tuple[dict[str, Any], dict[s
         if key == "engines":
             if not isinstance(value, dict) or not all(isinstance(v, dict) for v in value.values()):
                 raise CaseError("engines", "expected [engines.<name>] tables of settings")
-            engines = {name: dict(table) for name, table in value.items()}
+            tables = {name: dict(table) for name, table in value.items()}
         elif isinstance(value, dict):
             for sub, v in value.items():
                 if isinstance(v, dict):
@@ -124,10 +124,10 @@ def flatten(data: Mapping[str, Any], where: str) -> tuple[dict[str, Any], dict[s
             if key in flat:
                 raise CaseError(key, f"given twice in {where}")
             flat[key] = value
-    return flat, engines
+    return flat, tables
 
 
-def build_case(flat: Mapping[str, Any], engines: Mapping[str, Mapping[str, Any]], name: str) -> Case:
+def build_case(flat: Mapping[str, Any], tables: Mapping[str, Mapping[str, Any]], name: str) -> Case:
     """Check keys, convert values and build the validated `Case`."""
     known = set(DIMENSIONS) | set(_META_KEYS)
     for key in flat:
@@ -138,12 +138,13 @@ def build_case(flat: Mapping[str, Any], engines: Mapping[str, Mapping[str, Any]]
     if missing:
         raise CaseError(missing[0], f"missing (a case needs all of: {', '.join(DIMENSIONS)})")
     values = {key: to_si(key, flat[key], *DIMENSIONS[key]) for key in DIMENSIONS}
-    for engine in engines:
-        if engine not in ENGINES:
-            hint = difflib.get_close_matches(engine, list(ENGINES), n=1)
+    known = engines.names()
+    for engine in tables:
+        if engine not in known:
+            hint = difflib.get_close_matches(engine, known, n=1)
             raise CaseError(f"engines.{engine}", "no engine of that name" + (f"; did you mean {hint[0]!r}?" if hint else "")
-                            + f"; engines: {', '.join(ENGINES)} (the reference models take no case settings)")
-    settings = {engine: {k: engine_setting(f"engines.{engine}.{k}", v) for k, v in table.items()} for engine, table in engines.items()}
+                            + f"; engines: {', '.join(known)} (the reference models take no case settings)")
+    settings = {engine: {k: engine_setting(f"engines.{engine}.{k}", v) for k, v in table.items()} for engine, table in tables.items()}
     try:
         return Case(**values, name=str(flat.get("name", name)), source=str(flat.get("source", "")), engines=settings)
     except CaseError as exc:
@@ -184,14 +185,14 @@ def load_case(case: str | Path = "paper", **overrides: Any) -> Case:
             raise CaseError("case", f"unknown case {str(case)!r}" + (f"; did you mean {hint[0]!r}?" if hint else "")
                             + f"; built-in: {', '.join(builtin_cases())}, or give a path to a .toml file")
         path = CASES_DIR / f"{case}.toml"
-    flat, engines = read_case_file(path)
+    flat, tables = read_case_file(path)
     for key, value in overrides.items():
         if "." in key:
             engine, setting = key.split(".", 1)
-            engines.setdefault(engine, {})[setting] = value
+            tables.setdefault(engine, {})[setting] = value
         else:
             flat[key] = value
-    return build_case(flat, engines, path.stem)
+    return build_case(flat, tables, path.stem)
 
 
 def load_tolerances(case: str | Path = "paper", units: Mapping[str, str] | None = None) -> dict[str, dict[str, float]]:

@@ -1,21 +1,35 @@
 """Engine adapters: the journal-in-bearing contact in general-purpose engines.
 
-`ENGINES` maps each engine name to ``"module:Class"``; nothing is imported until the
-registry (``comparisons.registry``) resolves a name, so a missing engine package
-breaks only that engine.
+Adapters are found through the entry-point group ``bearing_crosscheck.engines`` (engine name
+-> ``module:Class``).  The built-in ones (``exudyn_adapter``, ``pymunk_adapter``) are
+registered the same way, in this project's ``pyproject.toml``, so another package adds an
+engine by declaring an entry point in its own metadata, never by editing this one.  Loading an
+entry point imports the adapter's module only, which imports its engine on first use: a
+missing engine package disables that engine alone, and its class's ``requires`` says how to
+install it.  The contract an adapter meets is written in `engines.base`.
+
+May import: the problem's types from `analytic` (`Case`, `Trajectory`, errors), never its
+equations (import-linter holds it: an engine that borrowed the reference's physics would no
+longer be an independent check).
 """
 
-ENGINES = {
-    "exudyn": "engines.exudyn_adapter:ExudynHollowSphere",
-    "exudyn-stiction": "engines.exudyn_adapter:ExudynStiction",
-    "pymunk-ring": "engines.pymunk_adapter:PymunkRing",
-    "pymunk-tangent": "engines.pymunk_adapter:PymunkTangent",
-}
+from __future__ import annotations
 
-#: The Python package each engine needs, and how to install it.
-REQUIRES = {
-    "exudyn": ("exudyn", "pip install exudyn"),
-    "exudyn-stiction": ("exudyn", "pip install exudyn"),
-    "pymunk-ring": ("pymunk", "pip install pymunk"),
-    "pymunk-tangent": ("pymunk", "pip install pymunk"),
-}
+from functools import lru_cache
+from importlib import metadata
+
+GROUP = "bearing_crosscheck.engines"
+
+
+@lru_cache(maxsize=1)
+def entry_points() -> dict[str, metadata.EntryPoint]:
+    """Every registered engine by name, sorted by name (the first registration of a name wins)."""
+    found: dict[str, metadata.EntryPoint] = {}
+    for ep in metadata.entry_points(group=GROUP):
+        found.setdefault(ep.name, ep)
+    return dict(sorted(found.items()))
+
+
+def names() -> list[str]:
+    """The registered engine names, sorted."""
+    return list(entry_points())

@@ -1,8 +1,12 @@
 """What an engine adapter provides, and `StepEngine`, the base for engines stepped from Python.
 
-An adapter is any object with (structural typing, nothing to inherit):
+An adapter is a class, registered under the entry-point group ``bearing_crosscheck.engines``
+(`engines`), whose instances have (structural typing, nothing to inherit):
 
 * ``name`` and ``description`` (one line);
+* ``requires``: a :class:`Requires` naming the engine's distribution and how to install it, a
+  class attribute, so that a missing engine is reported without importing it (the adapter's
+  module imports its engine on first use, never at import time);
 * ``capabilities``: a :class:`Capabilities` saying what the engine can represent;
 * ``versions() -> dict[str, str]``: engine and library versions, recorded in every result;
 * ``default_settings(case) -> dict``: engine-native numerical settings derived from the case;
@@ -14,7 +18,7 @@ An adapter is any object with (structural typing, nothing to inherit):
 
 A stepping engine subclasses :class:`StepEngine` and implements, in order:
 
-1. ``capabilities`` and ``description`` class attributes and ``versions()``;
+1. ``name``, ``description``, ``capabilities`` and ``requires`` class attributes and ``versions()``;
 2. ``default_settings(case)``: must contain ``dt`` (the step, s); every other key is engine-native;
 3. ``_build(case, settings) -> tuple[float, ...]``: create the world, the journal at its initial
    state; return the record of t = 0 (below);
@@ -62,6 +66,24 @@ SETTING_UNITS = {
     "bristle_stiffness": "N/m", "bristle_damping": "N*s/m", "collision_slop": "m", "stick_speed": "m/s",
     "spectral_radius": "", "collision_bias": "", "iterations": "", "segments": "",
 }
+
+
+@dataclass(frozen=True)
+class Requires:
+    """The Python distribution an engine comes in: checked before its adapter runs, so a missing
+    engine is one line with `install`, and recorded (with its version) in every result."""
+
+    distribution: str
+    module: str = ""  # the import name, if it differs from the distribution's
+    install: str = ""  # default: pip install <distribution>
+
+    @property
+    def import_name(self) -> str:
+        return self.module or self.distribution.replace("-", "_")
+
+    @property
+    def install_hint(self) -> str:
+        return self.install or f"pip install {self.distribution}"
 
 
 @dataclass(frozen=True)
@@ -125,6 +147,7 @@ class StepEngine:
     name: str = ""
     description: str = ""
     capabilities: Capabilities
+    requires: Requires
 
     def versions(self) -> dict[str, str]:  # pragma: no cover - abstract
         raise NotImplementedError

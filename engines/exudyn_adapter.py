@@ -2,7 +2,7 @@
 
 Model (written against Exudyn 1.13.6; names changed in 1.12: ``mass``/``inertia`` replace
 ``physicsMass``/``physicsInertia``, ``simulationSettings.solution`` replaces ``solutionSettings``;
-`_LEGACY_NAMES` maps them back for older versions, e.g. 1.11.0 in ``bearing-crosscheck engine-matrix``):
+`_legacy_names` maps them back for older versions, e.g. 1.11.0 in ``bearing-crosscheck engine-matrix``):
 
 * ``NodeRigidBody2D`` at the mass centre B*, coordinates (x, y, theta) in the bearing frame
   (origin O, y up) with zero reference coordinates, so the coordinates are the positions;
@@ -43,28 +43,39 @@ import math
 import platform
 import time
 from dataclasses import replace
+from functools import lru_cache
 from typing import Any, Callable, Mapping
 
-import exudyn as exu
 import numpy as np
-from exudyn import itemInterface as ei
 
 from analytic.case import Case
 from analytic.errors import CaseError, SimulationError
 from analytic.trajectory import Trajectory
 
-from .base import Capabilities, Progress, engine_meta, merge_settings, prepare_run
+from .base import Capabilities, Progress, Requires, engine_meta, merge_settings, prepare_run
 
-_OV = exu.OutputVariableType
 _STEPS_PER_PERIOD = 40  # of the contact-angle oscillation (see default_settings)
 _DT_UNIT = 1e-4  # the default dt divides the default sampling step, 1e-4 s
-#: Exudyn before 1.12 (e.g. 1.11.0) has the older names: ``physicsMass``/``physicsInertia`` on
-#: ObjectRigidBody2D, ``SimulationSettings.solutionSettings`` with ``writeSolutionToFile`` and
-#: ``sensorsWritePeriod``, ``displayGlobalTimers`` for ``show.globalTimers`` (found by feature, not by
-#: version string).
-_LEGACY_NAMES = "mass" not in vars(ei.ObjectRigidBody2D())
 AfterStep = Callable[[Any, float], None]  # (mbs, t) after every step
 Record = dict[str, list]  # per step, from a Python friction law: "stick" flags, "friction" force (N)
+
+
+@lru_cache(maxsize=1)
+def _exudyn():
+    """(exudyn, exudyn.itemInterface), imported on first use: loading this adapter does not need Exudyn."""
+    import exudyn
+    from exudyn import itemInterface
+
+    return exudyn, itemInterface
+
+
+@lru_cache(maxsize=1)
+def _legacy_names() -> bool:
+    """Exudyn before 1.12 (e.g. 1.11.0) has the older names: ``physicsMass``/``physicsInertia`` on
+    ObjectRigidBody2D, ``SimulationSettings.solutionSettings`` with ``writeSolutionToFile`` and
+    ``sensorsWritePeriod``, ``displayGlobalTimers`` for ``show.globalTimers`` (found by feature, not by
+    version string)."""
+    return "mass" not in vars(_exudyn()[1].ObjectRigidBody2D())
 
 
 def _initial_normal_force(case: Case, mu: float) -> tuple[float, float]:
@@ -107,9 +118,10 @@ class _ExudynEngine:
     name = ""
     description = ""
     capabilities: Capabilities
+    requires = Requires("exudyn")
 
     def versions(self) -> dict[str, str]:
-        return {"exudyn": exu.config.Version(), "numpy": np.__version__, "python": platform.python_version()}
+        return {"exudyn": _exudyn()[0].config.Version(), "numpy": np.__version__, "python": platform.python_version()}
 
     def default_settings(self, case: Case) -> dict[str, Any]:
         """Numerical settings derived from the case (SI).
@@ -242,13 +254,14 @@ def _sampled(name: str, case: Case, mbs: Any, ids: dict[str, Any], record: Recor
 
 def _solve(name: str, mbs: Any, settings: Mapping[str, Any], t_end: float, steps: int) -> None:
     """Generalized-alpha with modified Newton, quiet, no files; a failure is one SimulationError line."""
+    exu = _exudyn()[0]
     sim = exu.SimulationSettings()
     ti = sim.timeIntegration
     ti.endTime, ti.numberOfSteps, ti.verboseMode = t_end, steps, 0
     ti.newton.useModifiedNewton = True
     ti.minimumStepSize = 1e-3 * settings["dt"]  # give up instead of creeping on where Newton cannot converge
     ti.generalizedAlpha.spectralRadius = float(settings["spectral_radius"])
-    if _LEGACY_NAMES:
+    if _legacy_names():
         sim.solutionSettings.writeSolutionToFile = False
         sim.solutionSettings.sensorsWritePeriod = 0.0
         sim.displayGlobalTimers = False
@@ -275,6 +288,7 @@ def _build(case: Case, p: Mapping[str, float]) -> tuple[Any, dict[str, Any]]:
     v_journal = case.clearance * q1d * np.array([math.cos(q1), math.sin(q1)])
     centre = journal + L * np.array([math.sin(q2), -math.cos(q2)])
     v_centre = v_journal + L * q2d * np.array([math.cos(q2), math.sin(q2)])
+    exu, ei = _exudyn()
     sc = exu.SystemContainer()
     mbs = sc.AddSystem()
     ids: dict[str, Any] = {"system_container": sc}
@@ -284,7 +298,7 @@ def _build(case: Case, p: Mapping[str, float]) -> tuple[Any, dict[str, Any]]:
         initialCoordinates=[centre[0], centre[1], q2],
         initialVelocities=[v_centre[0], v_centre[1], q2d],
     ))
-    inertia = {"physicsMass": p["mass"], "physicsInertia": p["inertia"]} if _LEGACY_NAMES else {"mass": p["mass"], "inertia": p["inertia"]}
+    inertia = {"physicsMass": p["mass"], "physicsInertia": p["inertia"]} if _legacy_names() else {"mass": p["mass"], "inertia": p["inertia"]}
     body = mbs.AddObject(ei.ObjectRigidBody2D(nodeNumber=node, **inertia))
     ids["m_journal"] = mbs.AddMarker(ei.MarkerBodyRigid(bodyNumber=body, localPosition=[0.0, p["journal_local_y"], 0.0]))
     ids["m_bearing"] = mbs.AddMarker(ei.MarkerBodyRigid(bodyNumber=ground, localPosition=[0.0, 0.0, 0.0]))
@@ -299,9 +313,9 @@ def _build(case: Case, p: Mapping[str, float]) -> tuple[Any, dict[str, Any]]:
         contactStiffness=p["contactStiffness"], contactDamping=p["contactDamping"],
     ))
     sensor = dict(storeInternal=True, writeToFile=False)
-    ids["s_q"] = mbs.AddSensor(ei.SensorNode(nodeNumber=node, outputVariableType=_OV.Coordinates, **sensor))
-    ids["s_v"] = mbs.AddSensor(ei.SensorNode(nodeNumber=node, outputVariableType=_OV.Coordinates_t, **sensor))
-    ids["s_f"] = mbs.AddSensor(ei.SensorObject(objectNumber=ids["contact"], outputVariableType=_OV.Force, **sensor))
+    ids["s_q"] = mbs.AddSensor(ei.SensorNode(nodeNumber=node, outputVariableType=exu.OutputVariableType.Coordinates, **sensor))
+    ids["s_v"] = mbs.AddSensor(ei.SensorNode(nodeNumber=node, outputVariableType=exu.OutputVariableType.Coordinates_t, **sensor))
+    ids["s_f"] = mbs.AddSensor(ei.SensorObject(objectNumber=ids["contact"], outputVariableType=exu.OutputVariableType.Force, **sensor))
     return mbs, ids
 
 
@@ -469,6 +483,6 @@ def _bristle(mbs: Any, ids: dict[str, Any], case: Case, p: Mapping[str, float]) 
         record["stick"].append(state["stick"])
 
     zeros = np.zeros((6, 6))
-    mbs.AddObject(ei.ObjectConnectorRigidBodySpringDamper(
+    mbs.AddObject(_exudyn()[1].ObjectConnectorRigidBodySpringDamper(
         markerNumbers=[ids["m_bearing"], ids["m_journal"]], stiffness=zeros, damping=zeros, springForceTorqueUserFunction=spring))
     return decide, record

@@ -35,23 +35,34 @@ import dataclasses
 import math
 import platform
 from array import array
+from functools import lru_cache
 from typing import Any, Mapping
 
 import numpy as np
-import pymunk
 
 from analytic.case import Case
 from analytic.errors import CaseError, SimulationError
 from analytic.trajectory import Trajectory
 
-from .base import Capabilities, Progress, StepEngine, merge_settings
+from .base import Capabilities, Progress, Requires, StepEngine, merge_settings
 
 #: The harness's default sampling step (s); default steps divide it.
 _SAMPLE_DT = 1e-4
-#: Version switch (found with ``bearing-crosscheck engine-matrix``): from pymunk 7 a ``Space.copy()``
-#: steps like the original; pymunk 6's finds no contact in its first step, so N(0) is taken from a
-#: second build there (`_JournalInBore._probe_first_step`).  Nothing else in this adapter differs.
-_SPACE_COPY_KEEPS_CONTACTS = int(pymunk.version.split(".")[0]) >= 7
+
+
+@lru_cache(maxsize=1)
+def _pymunk():
+    """The pymunk module, imported on first use: loading this adapter does not need pymunk."""
+    import pymunk
+
+    return pymunk
+
+
+def _space_copy_keeps_contacts() -> bool:
+    """Version switch (found with ``bearing-crosscheck engine-matrix``): from pymunk 7 a ``Space.copy()``
+    steps like the original; pymunk 6's finds no contact in its first step, so N(0) is taken from a
+    second build there (`_JournalInBore._probe_first_step`).  Nothing else in this adapter differs."""
+    return int(_pymunk().version.split(".")[0]) >= 7
 
 
 #: Upper bounds of the counts: Chipmunk keeps `iterations` in a C int, and 3 to 30 give the same
@@ -62,7 +73,10 @@ _MAX_ITERATIONS, _MAX_SEGMENTS = 1000, 10_000
 class _JournalInBore(StepEngine):
     """The space, the journal and the read-out; subclasses add the bore (`_add_bore`)."""
 
+    requires = Requires("pymunk")
+
     def versions(self) -> dict[str, str]:
+        pymunk = _pymunk()
         return {"pymunk": pymunk.version, "chipmunk": pymunk.chipmunk_version, "numpy": np.__version__,
                 "python": platform.python_version()}
 
@@ -173,10 +187,10 @@ class _JournalInBore(StepEngine):
 
     def _probe_first_step(self, case: Case, settings: Mapping[str, Any]) -> tuple[float, ...]:
         """The body values after one step of a copy of the world (the world itself stays at t = 0)."""
-        if _SPACE_COPY_KEEPS_CONTACTS:
+        if _space_copy_keeps_contacts():
             probe = self._space.copy()
             probe.step(self._dt)
-            return _body_values(next(b for b in probe.bodies if b.body_type == pymunk.Body.DYNAMIC))
+            return _body_values(next(b for b in probe.bodies if b.body_type == _pymunk().Body.DYNAMIC))
         # pymunk 6 (Chipmunk 7.0.3): a copied space finds no contact in its first step (free fall,
         # N(0) = 0); step a second, identical build instead, then restore this one.
         saved = dict(vars(self))
@@ -190,6 +204,7 @@ class _JournalInBore(StepEngine):
 
     def _build_world(self, case: Case, settings: Mapping[str, Any]) -> None:
         self._case, self._dt, self._stick_speed = case, settings["dt"], settings["stick_speed"]
+        pymunk = _pymunk()
         space = self._space = pymunk.Space()
         space.gravity = (0.0, -case.gravity)
         space.iterations = settings["iterations"]
@@ -259,7 +274,7 @@ class _JournalInBore(StepEngine):
         return np.arctan2(x, -y), a, q1dot, w, normal, slip, np.abs(slip) < self._stick_speed
 
 
-def _body_values(body: pymunk.Body) -> tuple[float, float, float, float, float, float]:
+def _body_values(body) -> tuple[float, float, float, float, float, float]:
     """(x, y) of the body's origin O', the velocity of B*, the angular velocity, the angle."""
     x, y = body.position
     vx, vy = body.velocity
@@ -327,7 +342,7 @@ class PymunkRing(_JournalInBore):
         rv = case.bearing_radius / math.cos(math.pi / n)
         angles = [case.q1_initial + (k + 0.5) * 2 * math.pi / n for k in range(n + 1)]
         pts = [(rv * math.sin(q), -rv * math.cos(q)) for q in angles]
-        sides = [pymunk.Segment(self._space.static_body, a, b, 0.0) for a, b in zip(pts, pts[1:])]
+        sides = [_pymunk().Segment(self._space.static_body, a, b, 0.0) for a, b in zip(pts, pts[1:])]
         for side in sides:
             side.friction = 1.0
         return sides
@@ -382,6 +397,7 @@ class PymunkTangent(_JournalInBore):
 
     def _add_bore(self, case: Case, settings: Mapping[str, Any]) -> list:
         """A segment of length r along the tangent at angle 0, on a kinematic body at O."""
+        pymunk = _pymunk()
         self._bore = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
         half, R = 0.5 * case.journal_radius, case.bearing_radius
         segment = pymunk.Segment(self._bore, (-half, -R), (half, -R), 0.0)

@@ -1,10 +1,9 @@
-"""Every registered model and engine through the same contract checks (comparisons.contract)."""
+"""Every registered model and engine through the same contract checks (comparisons.run.contract)."""
 
 import pytest
 
 from analytic.case import PAPER_SI, Case
-from comparisons import contract, registry
-from engines import ENGINES
+from comparisons.run import contract, registry
 from engines.base import SETTING_UNITS
 
 #: Short, coarse runs: the contract checks the interface and basic physics, not accuracy.
@@ -31,7 +30,7 @@ def test_contract(name, check):
     check(registry.get(name), CONTRACT_SETTINGS[name])
 
 
-@pytest.mark.parametrize("name", list(ENGINES))
+@pytest.mark.parametrize("name", registry.engine_names())
 def test_every_numerical_engine_setting_has_a_unit(name):
     # comparisons.units converts "0.2 ms" and checks its dimension with this table
     if registry.unavailable_reason(name):

@@ -4,7 +4,7 @@ in tests/comparisons/test_sweeps.py)."""
 
 import pytest
 
-from comparisons import registry
+from comparisons.run import registry
 from comparisons.cli import main
 
 

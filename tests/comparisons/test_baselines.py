@@ -14,8 +14,13 @@ import shutil
 import numpy as np
 import pytest
 
-from comparisons import baselines, registry
+from comparisons import regression as baselines
+from comparisons.regression.curves import read_curves
+from comparisons.regression.baseline import document_checksum
+from comparisons.regression.drift import _clip
 from comparisons.cli import main
+from comparisons.run import registry
+from comparisons.units import CASES_DIR
 
 PAPER = baselines.default_path("paper")
 PASS_ENGINES = ("exudyn", "pymunk-tangent")
@@ -117,7 +122,7 @@ def test_changed_friction_coefficient_is_drift_and_named(copy, tmp_path, capsys)
         for suffix in ("obtained.csv.gz", "obtained.json", "obtained.png"):
             assert (folder / f"{engine}.{suffix}").stat().st_size > 1000
     # the obtained curves read back; a re-run without the change removes them again
-    _, obtained = baselines.read_curves(folder / "exudyn.obtained.csv.gz")
+    _, obtained = read_curves(folder / "exudyn.obtained.csv.gz")
     assert obtained.t.size == 2001
     assert main(["check", "--baseline", str(copy), "--report", ""]) == 0
     assert not list(folder.glob("*.obtained.*"))
@@ -149,7 +154,7 @@ def _rewrite(path, edit, fix_checksum=False):
     doc = json.loads(path.read_text())
     edit(doc)
     if fix_checksum:
-        doc["checksum"] = baselines.document_checksum(doc)
+        doc["checksum"] = document_checksum(doc)
     path.write_text(json.dumps(doc))
 
 
@@ -201,7 +206,7 @@ def test_a_broken_baseline_is_rejected(committed_copy, damage, text, capsys):
 
 def test_a_baseline_for_another_case_is_rejected(committed_copy, tmp_path, capsys):
     other = tmp_path / "other.toml"
-    other.write_text((baselines.DEFAULT_DIR.parent / "cases" / "paper.toml").read_text().replace('name = "paper"', 'name = "other"'))
+    other.write_text((CASES_DIR / "paper.toml").read_text().replace('name = "paper"', 'name = "other"'))
     assert main(["check", "--case", str(other), "--baseline", str(committed_copy), "--report", ""]) == 2
     _one_line_error(capsys, "a baseline for case 'paper', not 'other'")
     assert main(["check", "--case", str(other), "--report", ""]) == 2  # no committed baseline for it
@@ -256,7 +261,7 @@ def test_envelope_counts_half_widths_below_one_sample():
 def test_tolerance_rule():
     base = {"acceptance": {"swing_amplitude": 0.1, "swing_time": 0.002, "event_time": 0.008, "normal_force": 0.1},
             "sample_dt": 1e-4, "metrics": {"q2_rms_error": {"tolerance": 0.3}, "q1_range_error": {"tolerance": None}}}
-    clip = baselines._clip
+    clip = _clip
     assert clip("swing_end_amplitudes", 0.01, base, 1e-4, 5e-5)["value"] == pytest.approx(0.03)  # 3 x the change
     assert clip("swing_end_amplitudes", 0.05, base, 1e-4, 5e-5)["value"] == pytest.approx(0.1)  # capped
     assert clip("swing_end_amplitudes", 1e-6, base, 1e-4, 5e-5)["value"] == pytest.approx(0.001)  # floor: 1 %

@@ -5,8 +5,8 @@ real adapters.)"""
 
 import pytest
 
-from comparisons import registry
-from comparisons.comparison import Comparison, run_comparison
+from comparisons.report import Comparison, run_comparison
+from comparisons.run import registry
 
 pytestmark = pytest.mark.skipif(registry.unavailable_reason("exudyn") is not None, reason="exudyn not installed")
 

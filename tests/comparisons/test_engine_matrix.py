@@ -11,7 +11,9 @@ import warnings
 import numpy as np
 import pytest
 
-from comparisons import engine_matrix, load_case, registry, simulate
+from comparisons import load_case, simulate
+from comparisons.regression import layers, matrix
+from comparisons.run import registry
 from comparisons.cli import main
 
 needs_pymunk = pytest.mark.skipif(registry.unavailable_reason("pymunk-tangent") is not None, reason="pymunk not installed")
@@ -34,15 +36,15 @@ def test_two_real_pymunk_versions(tmp_path, capsys):
     printed = capsys.readouterr()
     assert rc == 0, printed.out + printed.err
     for version in ("6.11.1", "7.4.0"):
-        layer = engine_matrix.layer_dir("pymunk", version)
-        assert (layer / engine_matrix.MARKER).exists() and (layer / "pymunk" / "__init__.py").exists()
-        assert engine_matrix.build_layer("pymunk", version).status == "cached"  # reused from now on
+        layer = layers.layer_dir("pymunk", version)
+        assert (layer / layers.MARKER).exists() and (layer / "pymunk" / "__init__.py").exists()
+        assert layers.build_layer("pymunk", version).status == "cached"  # reused from now on
         assert f"| pymunk {version} | " in text and f"pymunk {version} |" in text
     # each child reported its own layer's version (asserted by the matrix; here: it is in the table)
     assert "chipmunk 7.0.3" in text and "chipmunk 2.4.1" in text
     assert "| pymunk 6.11.1 -> 7.4.0 | pymunk-tangent | no drift |" in text
     # pymunk 6 (Chipmunk 7.0.3) and pymunk 7 (Munk2D) give this motion to the last bit, N(0) included
-    # since the adapter's version switch (`_SPACE_COPY_KEEPS_CONTACTS`)
+    # since the adapter's version switch (`_space_copy_keeps_contacts`)
     rows = [ln for ln in text.splitlines() if ln.startswith("| pymunk-tangent | ") and ln.endswith("| ok |")]
     assert any("| normal_force_curve |" in r and "| 0 |" in r for r in rows), rows
 
@@ -52,8 +54,8 @@ def test_a_child_that_imports_the_wrong_version_fails_loudly(tmp_path, monkeypat
     empty = tmp_path / "empty-layer"
     empty.mkdir()
     # a "layer" without pymunk: the child falls back to the installed pymunk, which must be noticed
-    monkeypatch.setattr(engine_matrix, "build_layer",
-                        lambda package, version, root=None, log=None: engine_matrix.Layer(package, version, empty, "built"))
+    monkeypatch.setattr(matrix, "build_layer",
+                        lambda package, version, root=None, log=None: layers.Layer(package, version, empty, "built"))
     rc = main(["engine-matrix", "--engine", "pymunk", "--versions", "6.11.1,7.4.0", "--engines", "pymunk-tangent",
                "--t-end", "0.05", "-o", str(tmp_path / "m.md")])
     assert rc == 2
@@ -62,10 +64,10 @@ def test_a_child_that_imports_the_wrong_version_fails_loudly(tmp_path, monkeypat
 
 
 def test_a_version_that_does_not_install_is_a_row(tmp_path):
-    layer = engine_matrix.build_layer("pymunk", "0.0.0", root=tmp_path)
+    layer = layers.build_layer("pymunk", "0.0.0", root=tmp_path)
     assert layer.status == "failed" and layer.message.startswith("does not install")
     assert "\n" not in layer.message
-    assert not engine_matrix.layer_dir("pymunk", "0.0.0", tmp_path).exists()  # no half-built layer left
+    assert not layers.layer_dir("pymunk", "0.0.0", tmp_path).exists()  # no half-built layer left
 
 
 def test_missing_requirements_are_the_unsatisfied_ones(tmp_path):
@@ -79,7 +81,7 @@ def test_missing_requirements_are_the_unsatisfied_ones(tmp_path):
         "Requires-Dist: pytest; extra == \"dev\"",  # an extra: left out
         "Requires-Dist: cffi>=1; python_version < \"3\"",  # another Python
     ]) + "\n")
-    assert engine_matrix.missing_requirements(tmp_path, "fakepkg") == ["numpy>=999", "surely-not-an-installed-package>=1"]
+    assert layers.missing_requirements(tmp_path, "fakepkg") == ["numpy>=999", "surely-not-an-installed-package>=1"]
 
 
 @pytest.mark.parametrize("argv, text", [
@@ -106,7 +108,7 @@ def test_pymunk_6_probe_path_matches_the_copy(name, settings, monkeypatch):
 
     case = load_case("paper")
     copy = simulate(name, case, t_end=0.05, **settings)
-    monkeypatch.setattr(adapter, "_SPACE_COPY_KEEPS_CONTACTS", False)
+    monkeypatch.setattr(adapter, "_space_copy_keeps_contacts", lambda: False)
     rebuilt = simulate(name, case, t_end=0.05, **settings)
     assert rebuilt.normal_force[0] > 0.1 * case.weight  # N(0), not the 0 of free fall
     for channel in ("q1", "q2", "q2dot", "normal_force", "slip"):
@@ -121,7 +123,7 @@ def test_exudyn_before_1_12_names_give_the_same_run(monkeypatch):
 
     case = load_case("paper")
     current = simulate("exudyn", case, t_end=0.05)
-    monkeypatch.setattr(adapter, "_LEGACY_NAMES", True)
+    monkeypatch.setattr(adapter, "_legacy_names", lambda: True)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", DeprecationWarning)
         legacy = simulate("exudyn", case, t_end=0.05)

@@ -6,10 +6,11 @@ import os
 import numpy as np
 import pytest
 
-import engines
 from analytic.trajectory import Trajectory
-from comparisons import load_case, registry
-from comparisons.isolation import RunFailure, incomplete, run_here, run_isolated
+from comparisons import load_case
+from comparisons.run import registry
+from comparisons.run.runner import RunFailure, incomplete, run_here, run_isolated
+from tests.fake_engines import MISSING
 
 
 def test_result_comes_back_whole():
@@ -45,14 +46,13 @@ def test_engine_blow_up_is_one_row():
     assert "step" in out.message and "\n" not in out.message
 
 
-def test_in_process_runs_contain_their_failures_too(monkeypatch):
+def test_in_process_runs_contain_their_failures_too(register_engines):
     case = load_case("paper")
     out = run_here("viscous", case, -1.0)
     assert isinstance(out, RunFailure) and out.kind == "bad-input" and "t_end" in out.message
     out = run_here("coulomb", case, 3.0, max_events=3)
     assert out.kind == "exception" and "max_events" in out.message
-    monkeypatch.setitem(engines.ENGINES, "fake-missing", "bc_not_there:Engine")
-    monkeypatch.setitem(engines.REQUIRES, "fake-missing", ("bc_no_such_package", "pip install bc-no-such-package"))
+    register_engines(MISSING)
     out = run_here("fake-missing", case, 1.0)
     assert out.kind == "unavailable" and "pip install bc-no-such-package" in out.message
 

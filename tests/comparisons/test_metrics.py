@@ -7,7 +7,8 @@ import pytest
 
 from analytic.trajectory import Trajectory
 from comparisons import metrics as M
-from comparisons.units import load_case, load_tolerances
+from comparisons.metrics.pair import _metric
+from comparisons.units import CASES_DIR, load_case, load_tolerances
 
 CASE = load_case("paper")
 W0 = M.pendulum_frequency(CASE)  # rad/s
@@ -318,24 +319,24 @@ def test_model_pairs_are_informational_unless_the_case_file_says_otherwise():
 
 def test_metric_verdicts():
     tol = {"q2_rms_error": M.Tolerance(0.5, "")}
-    assert M._metric("q2_rms_error", -0.5, tol).passed is True
-    assert M._metric("q2_rms_error", 0.51, tol).passed is False
-    assert M._metric("q2_rms_error", float("nan"), tol).passed is False
-    assert M._metric("q2_rms_error", None, tol).passed is None
-    assert M._metric("q2_max_error", 3.0, tol).passed is None  # informational
-    d = M._metric("q2_rms_error", 0.1, tol).to_dict()
+    assert _metric("q2_rms_error", -0.5, tol).passed is True
+    assert _metric("q2_rms_error", 0.51, tol).passed is False
+    assert _metric("q2_rms_error", float("nan"), tol).passed is False
+    assert _metric("q2_rms_error", None, tol).passed is None
+    assert _metric("q2_max_error", 3.0, tol).passed is None  # informational
+    d = _metric("q2_rms_error", 0.1, tol).to_dict()
     assert set(d) == {"unit", "value", "tolerance", "passed", "definition", "detail", "note"} and d["unit"] == "deg"
 
 
 def test_summary_counts():
     tol = {"q2_rms_error": M.Tolerance(0.5, ""), "q2_max_error": M.Tolerance(0.1, "")}
-    ms = [M._metric("q2_rms_error", 0.1, tol), M._metric("q2_max_error", 0.2, tol), M._metric("swing_time_error", 1.0, tol),
-          M._metric("q1_range_error", None, tol)]
+    ms = [_metric("q2_rms_error", 0.1, tol), _metric("q2_max_error", 0.2, tol), _metric("swing_time_error", 1.0, tol),
+          _metric("q1_range_error", None, tol)]
     assert M.summary(ms) == {"passed": 1, "failed": 1, "informational": 1, "not_applicable": 1, "failed_metrics": ["q2_max_error"]}
 
 
 def test_case_file_tolerance_table(tmp_path):
-    text = (M.__file__.replace("metrics.py", "cases/paper.toml"))
+    text = CASES_DIR / "paper.toml"
     case_file = tmp_path / "tol.toml"
     case_file.write_text(open(text).read() + '\n[tolerances]\nswing_amplitude_error = "0.2 deg"\n'
                          'q1_sliding_frequency_error = "3 %"\n[tolerances.pymunk-ring]\nswing_time_error = "2 ms"\n')
@@ -354,7 +355,7 @@ def test_case_file_tolerance_table(tmp_path):
 # --------------------------------------------------------------------------- the tolerance chain on real physics
 @pytest.fixture(scope="module")
 def coulomb_runs():
-    from comparisons import registry
+    from comparisons.run import registry
 
     case = CASE.with_values(mu_static=CASE.mu_kinetic)
     sim = registry.get("coulomb")

@@ -1,4 +1,4 @@
-"""The report's structure (comparisons/report.py, comparison.py, claims.py, the `report` command),
+"""The report's structure (comparisons/report/, the `report` command),
 on a short run of one engine and one model, and the HTML in a real headless browser."""
 
 import json
@@ -10,12 +10,13 @@ from pathlib import Path
 
 import pytest
 
-import engines
-from comparisons import cli, registry
+from comparisons import cli
 from comparisons import report as R
-from comparisons.claims import check_claims
-from comparisons.comparison import ClearanceStudy, Comparison, WorkPrecision, run_comparison
+from comparisons.formatting import md_table
 from comparisons.metrics import CATALOGUE
+from comparisons.report import ClearanceStudy, Comparison, WorkPrecision, check_claims, run_comparison
+from comparisons.run import registry
+from tests.fake_engines import FAILING, MISSING
 
 ENGINE = next((e for e in ("exudyn", "pymunk-tangent", "pymunk-ring") if e in registry.available()), None)
 needs_engine = pytest.mark.skipif(ENGINE is None, reason="no engine installed (pip install exudyn pymunk)")
@@ -76,7 +77,7 @@ def test_metrics_json_has_every_metric_with_tolerance_and_verdict(short):
     assert {c["id"] for c in doc["claims"]} == CLAIM_IDS
     assert all(c["verdict"] in ("holds", "does not hold", "not checked") for c in doc["claims"])
     assert doc["versions"]["numpy"] and "machine" in doc["volatile"]["timing"]
-    assert doc["summary"]["exit_code"] == R.exit_code(result) == (0 if result.passed else 1)
+    assert doc["summary"]["exit_code"] == result.exit_code == (0 if result.passed else 1)
     assert "wall_time" not in json.dumps(R.reproducible_part(doc))
 
 
@@ -116,7 +117,7 @@ def test_markdown_and_readme_snippet_show_the_same_discrepancy_table(short):
     result, files = short
     md = files.markdown.read_text()
     header, rows, _ = R.discrepancy_table(result)
-    table = R._md_table(header, rows)
+    table = md_table(header, rows)
     assert "## Discrepancy table" in md and table in md
     snippet = (files.outdir.parent / "README_SNIPPET.md").read_text()
     assert table in snippet
@@ -139,7 +140,7 @@ def test_terminal_summary(short):
     text = R.summary_text(result, files.outdir)
     for p in result.pairs:
         assert p.model in text
-    assert "paper's claims" in text and f"exit code {R.exit_code(result)}" in text
+    assert "paper's claims" in text and f"exit code {result.exit_code}" in text
 
 
 # --------------------------------------------------------------------------- reproducibility
@@ -155,59 +156,10 @@ def test_metrics_json_is_reproducible(tmp_path):
 
 
 # --------------------------------------------------------------------------- failures
-FAKES = textwrap.dedent('''
-    import os, time
-    import numpy as np
-    from analytic.trajectory import Trajectory, uniform_grid
-    from engines.base import Capabilities
-
-    class _Fake:
-        description = "fake engine for the report tests"
-        capabilities = Capabilities(False, True, "rigid")
-        def versions(self): return {"fake": "0"}
-        def default_settings(self, case): return {"dt": 1e-4}
-        def aligned_case(self, case): return case
-        def alignment_notes(self, case): return ["a fake engine"]
-
-    class Exploding(_Fake):
-        name = "fake-exploding"
-        def simulate(self, case, t_end=15.0, sample_dt=1e-4, progress=None, **kw):
-            raise RuntimeError("boom at t = 0.1 s")
-
-    class NotANumber(_Fake):
-        name = "fake-nan"
-        def simulate(self, case, t_end=15.0, sample_dt=1e-4, progress=None, **kw):
-            t = uniform_grid(t_end, sample_dt)
-            q = np.where(t < t_end / 2, 0.1, np.nan)
-            return Trajectory(t=t, q1=q, q2=q, q1dot=q, q2dot=q, normal_force=q, slip=q,
-                              phase=np.full(t.size, "sliding"), meta={"model": self.name, "status": 0})
-
-    class Sleeper(_Fake):
-        name = "fake-sleeper"
-        def simulate(self, case, t_end=15.0, sample_dt=1e-4, progress=None, **kw):
-            while True:
-                time.sleep(0.02)
-                if progress is not None:
-                    progress(0.0, t_end)
-
-    class Crash(_Fake):
-        name = "fake-crash"
-        def simulate(self, case, t_end=15.0, sample_dt=1e-4, progress=None, **kw):
-            os._exit(3)
-''')
-
-
 @pytest.fixture
-def fakes(tmp_path, monkeypatch):
-    (tmp_path / "bc_fake_engines.py").write_text(FAKES)
-    monkeypatch.syspath_prepend(str(tmp_path))
-    names = {"fake-exploding": "Exploding", "fake-nan": "NotANumber", "fake-sleeper": "Sleeper", "fake-crash": "Crash"}
-    for name, cls in names.items():
-        monkeypatch.setitem(engines.ENGINES, name, f"bc_fake_engines:{cls}")
-        monkeypatch.setitem(engines.REQUIRES, name, ("numpy", "pip install numpy"))
-    registry.get.cache_clear()
-    yield list(names)
-    registry.get.cache_clear()
+def fakes(register_engines):
+    register_engines(FAILING)
+    return list(FAILING)
 
 
 @pytest.mark.parametrize("jobs", [2, 1])
@@ -222,7 +174,7 @@ def test_failing_engines_do_not_lose_the_report(fakes, tmp_path, jobs):
     if jobs > 1:
         assert rows["fake-crash"].status == "failed" and "exit code 3" in rows["fake-crash"].message
     assert rows["dahl"].status == "ok" and rows["dahl"].metrics
-    assert not result.passed and R.exit_code(result) == 1
+    assert not result.passed and result.exit_code == 1
     files = R.write_report(result, tmp_path / "out", jobs=1)
     doc = json.loads(files.metrics.read_text())
     assert doc["pairs"]["fake-exploding"]["message"].startswith("RuntimeError")
@@ -230,15 +182,10 @@ def test_failing_engines_do_not_lose_the_report(fakes, tmp_path, jobs):
     assert "timeout" in files.index.read_text() and "timeout" in R.summary_text(result)
 
 
-def test_unavailable_engine_is_a_row_not_a_crash(monkeypatch):
-    monkeypatch.setitem(engines.ENGINES, "fake-missing", "bc_not_there:Engine")
-    monkeypatch.setitem(engines.REQUIRES, "fake-missing", ("bc_no_such_package", "pip install bc-no-such-package"))
-    registry.get.cache_clear()
-    try:
-        result = run_comparison(Comparison(models=["fake-missing", "dahl"], t_end=0.1, work_precision=None,
-                                           clearance=None, claims=False), jobs=1)
-    finally:
-        registry.get.cache_clear()
+def test_unavailable_engine_is_a_row_not_a_crash(register_engines):
+    register_engines(MISSING)
+    result = run_comparison(Comparison(models=["fake-missing", "dahl"], t_end=0.1, work_precision=None,
+                                       clearance=None, claims=False), jobs=1)
     row = result.pairs[0]
     assert row.status == "unavailable" and "pip install bc-no-such-package" in row.message
     assert row.passed is False  # it was asked for by name

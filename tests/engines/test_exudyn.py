@@ -18,7 +18,7 @@ pytest.importorskip("exudyn")
 
 from analytic.case import PAPER_SI, Case  # noqa: E402
 from analytic.errors import CaseError, SimulationError  # noqa: E402
-from engines import ENGINES  # noqa: E402
+import engines  # noqa: E402
 from engines.base import sample_grid  # noqa: E402
 from engines.exudyn_adapter import ExudynHollowSphere, ExudynStiction  # noqa: E402
 
@@ -47,7 +47,7 @@ def runs():
 
 def test_registered_names():
     for name, cls in ADAPTERS.items():
-        assert ENGINES[name] == f"engines.exudyn_adapter:{cls.__name__}" and cls.name == name
+        assert engines.entry_points()[name].value == f"engines.exudyn_adapter:{cls.__name__}" and cls.name == name
 
 
 @pytest.mark.slow

@@ -18,7 +18,7 @@ pytest.importorskip("pymunk")
 from analytic.runners import coulomb as coulomb_run  # noqa: E402
 from analytic.case import PAPER_SI, Case  # noqa: E402
 from analytic.errors import CaseError, SimulationError  # noqa: E402
-from engines import ENGINES  # noqa: E402
+import engines  # noqa: E402
 from engines.pymunk_adapter import PymunkRing, PymunkTangent  # noqa: E402
 
 from tests.engines.swing_metrics import amplitude_errors, runs_against_reference, slow_q1_error, sliding_q1_frequencies, sticking_at_swing_ends  # noqa: E402
@@ -163,7 +163,7 @@ def test_alignment():
 
 def test_settings_and_meta():
     for key, cls in (("pymunk-ring", PymunkRing), ("pymunk-tangent", PymunkTangent)):
-        assert ENGINES[key] == f"engines.pymunk_adapter:{cls.__name__}" and cls.name == key
+        assert engines.entry_points()[key].value == f"engines.pymunk_adapter:{cls.__name__}" and cls.name == key
         defaults = cls().default_settings(CASE)
         assert defaults["dt"] == pytest.approx(1e-4)
     assert PymunkRing().default_settings(CASE)["segments"] == 71

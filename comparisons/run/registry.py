@@ -1,8 +1,10 @@
 """Every model and engine by name, resolved lazily.
 
-`analytic.MODELS` and `engines.ENGINES` list names as strings; nothing heavy is
-imported until a name is used, so a missing engine package breaks that engine only,
-with a one-line `EngineUnavailable` that says how to install it.
+The reference models come from `analytic.MODELS`; the engines from the entry-point group
+``bearing_crosscheck.engines`` (`engines.entry_points`), whatever package registered them.
+Nothing heavy is imported until a name is used: an engine's adapter class is loaded to read
+its ``requires`` (the distribution and the install hint), and its engine package only when
+it runs, so a missing engine breaks that engine only, with a one-line `EngineUnavailable`.
 """
 
 from __future__ import annotations
@@ -15,12 +17,12 @@ from dataclasses import dataclass
 from functools import lru_cache
 from typing import Any, Callable
 
+import engines
 from analytic import MODELS
 from analytic.case import Case
 from analytic.errors import CaseError, EngineUnavailable, UnknownModel
 from analytic.runners.bookkeeping import library_versions
 from analytic.trajectory import Trajectory
-from engines import ENGINES, REQUIRES
 from engines.base import Capabilities
 
 #: The reference models represent the paper's contact exactly (rigid, both coefficients
@@ -51,9 +53,14 @@ class AnalyticModel:
         return self.run(case, t_end=t_end, **options)
 
 
+def engine_names() -> list[str]:
+    """The registered engines, sorted by name."""
+    return engines.names()
+
+
 def names() -> list[str]:
     """All model and engine names, models first."""
-    return list(MODELS) + list(ENGINES)
+    return list(MODELS) + engine_names()
 
 
 def kind(name: str) -> str:
@@ -63,19 +70,34 @@ def kind(name: str) -> str:
 
 
 def _check_name(name: str) -> None:
-    if name not in MODELS and name not in ENGINES:
+    if name not in MODELS and name not in engines.entry_points():
         hint = difflib.get_close_matches(name, names(), n=1)
         raise UnknownModel(f"unknown model {name!r}" + (f"; did you mean {hint[0]!r}?" if hint else "")
                            + f"; known: {', '.join(names())}")
 
 
+@lru_cache(maxsize=None)
+def adapter_class(name: str) -> type:
+    """The adapter class an engine name is registered with (its module imported, not its engine)."""
+    _check_name(name)
+    ep = engines.entry_points()[name]
+    try:
+        return ep.load()
+    except Exception as exc:  # a broken third-party registration must cost that engine only
+        raise EngineUnavailable(f"{name}: its adapter {ep.value} does not load ({type(exc).__name__}: {exc})") from None
+
+
 def unavailable_reason(name: str) -> str | None:
     """None if `name` can run here, else why not (one line)."""
     _check_name(name)
-    if name in ENGINES:
-        package, install = REQUIRES[name]
-        if importlib.util.find_spec(package) is None:
-            return f"{name}: engine package {package!r} is not installed; {install}"
+    if name in MODELS:
+        return None
+    try:
+        requires = adapter_class(name).requires
+    except EngineUnavailable as exc:
+        return str(exc)
+    if importlib.util.find_spec(requires.import_name) is None:
+        return f"{name}: engine package {requires.import_name!r} is not installed; {requires.install_hint}"
     return None
 
 
@@ -91,12 +113,17 @@ def get(name: str):
         module = importlib.import_module(module_name)
         caps = TWO_ANGLE if name == "coulomb" else ONE_ANGLE
         return AnalyticModel(name, description, getattr(module, func), caps)
-    module_name, cls = ENGINES[name].split(":")
-    try:
-        module = importlib.import_module(module_name)
+    cls = adapter_class(name)
+    try:  # installed, but does it import?  (a broken build: that engine's failure, with the hint)
+        importlib.import_module(cls.requires.import_name)
     except ImportError as exc:
-        raise EngineUnavailable(f"{name}: cannot import its engine ({exc}); {REQUIRES[name][1]}") from None
-    return getattr(module, cls)()
+        raise EngineUnavailable(f"{name}: cannot import its engine ({exc}); {cls.requires.install_hint}") from None
+    return cls()
+
+
+def distribution(name: str) -> str | None:
+    """The distribution an engine's results depend on (None for a reference model)."""
+    return None if kind(name) == "model" else adapter_class(name).requires.distribution
 
 
 def available() -> list[str]:
@@ -109,7 +136,13 @@ def describe() -> list[dict[str, str]]:
     rows = []
     for name in names():
         reason = unavailable_reason(name)
-        description = get(name).description if reason is None else ""
+        if name in MODELS:
+            description = MODELS[name][1]
+        else:
+            try:
+                description = adapter_class(name).description
+            except EngineUnavailable:
+                description = ""
         rows.append({"name": name, "kind": kind(name), "description": description,
                      "available": "yes" if reason is None else f"no: {reason.split('; ', 1)[-1]}"})
     return rows

@@ -1,4 +1,4 @@
-"""Joins cases, models and engines: `simulate` runs one, by name, on one case."""
+"""Joins cases, models and engines: `simulate` runs one, by name, on one case, in this process."""
 
 from __future__ import annotations
 
@@ -8,8 +8,8 @@ from typing import Any
 from analytic.case import Case
 from analytic.trajectory import Trajectory
 
+from ..units import load_case
 from . import registry
-from .units import load_case
 
 
 def as_case(case: Case | str | Path) -> Case:

@@ -23,9 +23,8 @@ import numpy as np
 from analytic.case import Case
 from analytic.trajectory import Trajectory, json_ready
 
-from . import metrics
-from .sweeps import task_metrics
-from .metrics import DEG
+from .. import metrics
+from ..metrics import DEG
 
 VISIBLE_SHARE = 0.02  # of Fig. 3's vertical range
 BRIEF_SHARE = 0.05  # of a half period
@@ -256,8 +255,8 @@ def check_claims(result: Any) -> list[Claim]:
             rows.append({"ratio": item["ratio"], "status": item["status"], "message": item["message"]})
             continue
         cc = case.with_values(bearing_radius=item["ratio"] * case.journal_radius)
-        # the same summary as `bearing-crosscheck sweep` (comparisons.sweeps.task_metrics)
-        m = task_metrics(cc, tr)
+        # the same summary as `bearing-crosscheck sweep` (comparisons.metrics.motion_summary)
+        m = metrics.motion_summary(cc, tr)
         rows.append({"ratio": item["ratio"], "status": "ok", "t_end": float(tr.t[-1]), "swing_ends": m["swing_ends"],
                      "mean_rolling_per_swing_end_ms": m["mean_rolling_per_swing_end_ms"] or 0.0,
                      "total_rolling_s": m["total_rolling_s"], "q1_frequency_hz": m["q1_frequency_hz"],

@@ -22,7 +22,7 @@ from analytic.case import Case
 from analytic.errors import BearingError
 from analytic.trajectory import CHANNELS, PHASES, Trajectory
 
-from .units import load_case
+from ..units import load_case
 
 Check = Callable[[Any, dict], None]
 

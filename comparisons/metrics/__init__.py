@@ -1,0 +1,36 @@
+"""Discrepancy metrics: small pure functions on `Trajectory` objects and arrays.
+
+A comparison puts a model's trajectory and its reference on one uniform grid (``grids``) and
+computes the metrics of `CATALOGUE` (``catalogue``), each a `Metric` with a name, unit,
+value, tolerance, verdict and definition (``pair``: `compare_pair`).  Tolerances come from
+`derive_tolerances` (``tolerances``): the swing-end amplitude tolerance (0.1 deg, the
+project's requirement for engines) is the one given number, and every other default follows
+from it and from the case, with the derivation written next to it (and in the report).  A case
+file's ``[tolerances]`` table overrides any of them (``comparisons.units.load_tolerances``).
+Underneath: the two oscillations and their filters (``oscillation``), swing ends, phases and
+event matching (``events``), what the metrics read of one trajectory (``signals``), and a
+reference-free summary of a motion (``motion``).
+
+May import: `analytic` (the types, and the Coulomb model's mechanical energy); nothing else of
+`comparisons`.
+"""
+
+from .catalogue import (CATALOGUE, DEG, FAST_AMPLITUDE_TOLERANCE_PERCENT, FREQUENCY_TOLERANCE_PERCENT,
+                        SWING_AMPLITUDE_TOLERANCE_DEG, UNITS, Metric, MetricSpec, Tolerance)
+from .events import (EventMatch, SwingEnds, TubeResult, match_events, match_in_order, phase_runs, rolling_time_near,
+                     swing_ends, tube)
+from .grids import common_grid, on_grid, sampling_step
+from .motion import motion_summary
+from .oscillation import (SLOW_CUTOFF_DIVISOR, contact_mode_frequency, dominant_frequency, fast_part, mean_frequency,
+                          pendulum_frequency, slow_part)
+from .pair import PairComparison, compare_pair, pair_metrics, summary
+from .signals import MIN_PHASE_SAMPLES, Signals, dissipated_energy, signals, touch_windows
+from .tolerances import derive_tolerances
+
+__all__ = ["CATALOGUE", "DEG", "EventMatch", "FAST_AMPLITUDE_TOLERANCE_PERCENT", "FREQUENCY_TOLERANCE_PERCENT",
+           "MIN_PHASE_SAMPLES", "Metric", "MetricSpec", "PairComparison", "SLOW_CUTOFF_DIVISOR",
+           "SWING_AMPLITUDE_TOLERANCE_DEG", "Signals", "SwingEnds", "Tolerance", "TubeResult", "UNITS", "common_grid",
+           "compare_pair", "contact_mode_frequency", "derive_tolerances", "dissipated_energy", "dominant_frequency",
+           "fast_part", "match_events", "match_in_order", "mean_frequency", "motion_summary", "on_grid", "pair_metrics",
+           "pendulum_frequency", "phase_runs", "rolling_time_near", "sampling_step", "signals", "slow_part", "summary",
+           "swing_ends", "touch_windows", "tube"]

@@ -1,0 +1,192 @@
+"""A model or engine against its reference: both on one grid, every metric of the catalogue
+with its derived tolerance and verdict (`compare_pair`)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+
+from analytic.case import Case
+from analytic.trajectory import Trajectory, json_ready
+
+from .catalogue import CATALOGUE, DEG, SWING_AMPLITUDE_TOLERANCE_DEG, Metric, Tolerance
+from .events import match_events, match_in_order, phase_runs, rolling_time_near, tube
+from .grids import common_grid, on_grid
+from .oscillation import contact_mode_frequency, pendulum_frequency
+from .signals import MIN_PHASE_SAMPLES, Signals, signals
+from .tolerances import derive_tolerances
+
+
+def _metric(name: str, value: float | None, tol: Mapping[str, Tolerance], detail: Mapping[str, Any] | None = None,
+            note: str = "") -> Metric:
+    spec = CATALOGUE[name]
+    t = tol.get(name, Tolerance(None, "")).value
+    if value is not None and not math.isfinite(value):
+        return Metric(name, spec.unit, None, t, False if t is not None else None, spec.definition, detail or {},
+                      note or "not finite")
+    passed = None if value is None or t is None else bool(abs(value) <= t * (1 + 1e-9) + 1e-15)
+    return Metric(name, spec.unit, _round(value), _round(t), passed, spec.definition, json_ready(detail or {}, digits=9), note)
+
+
+@dataclass(frozen=True)
+class PairComparison:
+    """`compare_pair`'s result: the metrics, the tolerances used and both trajectories on the common grid."""
+
+    metrics: list[Metric]
+    tolerances: dict[str, Tolerance]
+    reference: Trajectory
+    test: Trajectory
+
+    def __iter__(self):  # ``metrics, tolerances = compare_pair(...)``
+        return iter((self.metrics, self.tolerances))
+
+    def metric(self, name: str) -> Metric:
+        return next(m for m in self.metrics if m.name == name)
+
+
+def compare_pair(case: Case, ref: Trajectory, test: Trajectory, kind: str = "engine",
+                 overrides: Mapping[str, float] | None = None, dt: float | None = None,
+                 cache: dict | None = None) -> PairComparison:
+    """Every metric of `test` against `ref` (the reference on `case`), and the tolerances used.
+
+    Both are resampled on their common grid (the finer sampling step, or `dt`), which
+    must resolve the contact-angle mode.  `cache` (a dict kept by the caller) saves
+    resampling one reference for several pairs.
+    """
+    f1 = contact_mode_frequency(case)
+    grid = common_grid([ref, test], dt=dt, f_max=f1)
+    key = (id(ref), float(grid[0]), float(grid[-1]), grid.size, tuple(sorted(case.physical().items())))
+    if cache is not None and key in cache:
+        R, sr = cache[key]
+    else:
+        (R,) = on_grid([ref], grid)
+        sr = signals(case, R, 0.0)
+        if cache is not None:
+            cache[key] = (R, sr)
+    (X,) = on_grid([test], grid)
+    # the event tolerance needs dt_swing, which needs the reference's swing ends; only the merged
+    # rolling phases depend on it
+    tol = derive_tolerances(case, sr, kind, overrides)
+    ev = tol["rolling_start_time_error"].value
+    ev = ev if ev is not None else derive_tolerances(case, sr)["rolling_start_time_error"].value
+    sr = replace(sr, rolling_merged=phase_runs(R.t, R.phase, "rolling", merge_gap=ev, min_samples=MIN_PHASE_SAMPLES))
+    sx = signals(case, X, ev)
+    return PairComparison(pair_metrics(case, sr, sx, tol, ev), tol, R, X)
+
+
+def pair_metrics(case: Case, sr: Signals, sx: Signals, tol: Mapping[str, Tolerance], event_tol: float) -> list[Metric]:
+    """The metrics of `CATALOGUE` from the two trajectories' signals."""
+    R, X = sr.tr, sx.tr
+    out: list[Metric] = []
+    e2 = (X.q2 - R.q2) * DEG
+    out.append(_metric("q2_rms_error", float(np.sqrt(np.mean(e2**2))), tol))
+    out.append(_metric("q2_max_error", float(np.max(np.abs(e2))), tol, {"at_t": float(R.t[int(np.argmax(np.abs(e2)))])}))
+    dA = (tol["swing_amplitude_error"].value or SWING_AMPLITUDE_TOLERANCE_DEG) / DEG
+    dts = tol["swing_time_error"].value or sr.dt
+    span = float(R.t[-1] - R.t[0])
+    rng = float(np.max(R.q2) - np.min(R.q2)) or 1.0
+    tb = tube(R.t, R.q2, X.q2, dts / span, dA / rng)
+    out.append(_metric("q2_tube_outside", 100 * tb.fraction, tol, {"first_exit_t": tb.first_exit_t, "outside_points": tb.outside,
+                                                                     "half_width_t": dts, "half_width_q2_deg": dA * DEG}))
+    # swing ends
+    quarter = 0.5 * math.pi / pendulum_frequency(case)
+    n = match_in_order(sr.ends, sx.ends, quarter)
+    ar, ax = np.abs(sr.ends.q2[:n]), np.abs(sx.ends.q2[:n])
+    tr_, tx_ = sr.ends.t[:n], sx.ends.t[:n]
+    per_swing = [{"k": k, "t_ref": float(tr_[k]), "t": float(tx_[k]), "amplitude_ref_deg": float(ar[k] * DEG),
+                  "amplitude_deg": float(ax[k] * DEG)} for k in range(n)]
+    out.append(_metric("swing_end_count_difference", float(len(sx.ends) - len(sr.ends)), tol,
+                       {"reference": len(sr.ends), "model": len(sx.ends), "matched": n}))
+    amp_err = (ax - ar) * DEG
+    out.append(_metric("swing_amplitude_error", _worst(amp_err), tol,
+                       {"per_swing_deg": amp_err.tolist(), "swing_ends": per_swing}))
+    out.append(_metric("swing_time_error", _worst(tx_ - tr_), tol, {"per_swing_s": (tx_ - tr_).tolist()}))
+    lr, lx = -np.diff(ar), -np.diff(ax)
+    out.append(_metric("amplitude_loss_error", _worst((lx - lr) * DEG), tol,
+                       {"loss_ref_deg": (lr * DEG).tolist(), "loss_deg": (lx * DEG).tolist()}))
+    mean_err = 100 * (np.mean(lx) / np.mean(lr) - 1) if lr.size and np.mean(lr) != 0 else None
+    out.append(_metric("amplitude_loss_mean_error", mean_err, tol,
+                       {"mean_loss_ref_deg": float(np.mean(lr) * DEG) if lr.size else None,
+                        "mean_loss_deg": float(np.mean(lx) * DEG) if lx.size else None}))
+    # q1
+    if sx.has_q1 and sr.has_q1:
+        e1 = (X.q1 - R.q1) * DEG
+        out.append(_metric("q1_rms_difference", float(np.sqrt(np.mean(e1**2))), tol))
+        if sx.q1_frequency is None or sr.q1_frequency is None:
+            out.append(_metric("q1_sliding_frequency_error", None, tol, {"f": sx.q1_frequency, "f_ref": sr.q1_frequency},
+                               note="no sliding interval of 20 fast periods with an oscillation"))
+        else:
+            out.append(_metric("q1_sliding_frequency_error", 100 * (sx.q1_frequency / sr.q1_frequency - 1), tol,
+                               {"f_hz": sx.q1_frequency, "f_ref_hz": sr.q1_frequency}))
+        if sx.q1_fast_rms is None or not sr.q1_fast_rms:
+            out.append(_metric("q1_fast_amplitude_error", None, tol, note="no sliding samples"))
+        else:
+            out.append(_metric("q1_fast_amplitude_error", 100 * (sx.q1_fast_rms / sr.q1_fast_rms - 1), tol,
+                               {"rms_deg": sx.q1_fast_rms * DEG, "rms_ref_deg": sr.q1_fast_rms * DEG}))
+        r1, r0 = float(np.ptp(X.q1)) * DEG, float(np.ptp(R.q1)) * DEG
+        out.append(_metric("q1_range_error", r1 - r0, tol, {"range_deg": r1, "range_ref_deg": r0,
+                                                              "min_deg": float(X.q1.min() * DEG), "max_deg": float(X.q1.max() * DEG)}))
+    else:
+        why = "model has no contact angle q1 (one-angle model)" if not sx.has_q1 else "reference has no q1"
+        for name in ("q1_rms_difference", "q1_sliding_frequency_error", "q1_fast_amplitude_error", "q1_range_error"):
+            out.append(_metric(name, None, tol, note=why))
+    # contact events
+    out.append(_metric("rolling_phase_count_difference", float(len(sx.rolling_merged) - len(sr.rolling_merged)), tol,
+                       {"reference": len(sr.rolling_merged), "model": len(sx.rolling_merged),
+                        "reference_raw": len(sr.rolling), "model_raw": len(sx.rolling), "merge_gap_s": event_tol}))
+    tot_r = float(np.sum(np.diff(sr.rolling, axis=1))) if len(sr.rolling) else 0.0
+    tot_x = float(np.sum(np.diff(sx.rolling, axis=1))) if len(sx.rolling) else 0.0
+    out.append(_metric("rolling_time_total_error", tot_x - tot_r, tol, {"total_s": tot_x, "total_ref_s": tot_r}))
+    per_r, per_x = rolling_time_near(sr.ends.t, sr.rolling), rolling_time_near(sr.ends.t, sx.rolling)
+    out.append(_metric("rolling_time_per_swing_end_error", _worst(per_x - per_r), tol,
+                       {"per_swing_end_s": per_x.tolist(), "per_swing_end_ref_s": per_r.tolist()}))
+    match = match_events(sr.rolling_merged[:, 0] if len(sr.rolling_merged) else [],
+                         sx.rolling_merged[:, 0] if len(sx.rolling_merged) else [], event_tol)
+    out.append(_metric("rolling_start_unmatched", float(match.unmatched), tol,
+                       {"unmatched_reference_t": match.unmatched_reference[:50], "unmatched_model_t": match.unmatched_test[:50],
+                        "matched": len(match.pairs), "tolerance_s": event_tol}))
+    out.append(_metric("rolling_start_time_error", match.worst_shift, tol, {"matched": len(match.pairs)},
+                       note="" if match.pairs else "no matched rolling starts"))
+    # normal force
+    nmax, nmin = float(np.max(sx.n_slow)), float(np.min(sx.n_slow))
+    rmax, rmin = float(np.max(sr.n_slow)), float(np.min(sr.n_slow))
+    worst_n = nmax - rmax if abs(nmax - rmax) >= abs(nmin - rmin) else nmin - rmin
+    out.append(_metric("normal_force_range_error", worst_n, tol, {
+        "slow_range_N": [nmin, nmax], "slow_range_ref_N": [rmin, rmax],
+        "raw_range_N": [float(np.min(X.normal_force)), float(np.max(X.normal_force))],
+        "raw_range_ref_N": [float(np.min(R.normal_force)), float(np.max(R.normal_force))]}))
+    de = sx.dissipated - sr.dissipated
+    k = int(np.argmax(np.abs(de)))
+    out.append(_metric("energy_dissipated_error", float(de[k]), tol, {
+        "at_t": float(R.t[k]), "final_J": float(sx.dissipated[-1]), "final_ref_J": float(sr.dissipated[-1])}))
+    return out
+
+
+def _worst(a: np.ndarray) -> float | None:
+    """The entry of largest magnitude (signed), None if empty."""
+    a = np.asarray(a, dtype=float)
+    return float(a[int(np.argmax(np.abs(a)))]) if a.size else None
+
+
+def _round(x: Any, digits: int = 9) -> Any:
+    """Round to `digits` significant digits (reproducible JSON across last-bit noise)."""
+    if isinstance(x, (float, np.floating)):
+        x = float(x)
+        if x == 0 or not math.isfinite(x):
+            return x
+        return float(f"{x:.{digits}g}")
+    if isinstance(x, (int, np.integer)) and not isinstance(x, bool):
+        return int(x)
+    return x
+
+
+def summary(metrics: Sequence[Metric]) -> dict[str, Any]:
+    """Counts of passed / failed / informational / not applicable metrics."""
+    return {"passed": sum(m.passed is True for m in metrics), "failed": sum(m.passed is False for m in metrics),
+            "informational": sum(m.passed is None and m.value is not None for m in metrics),
+            "not_applicable": sum(m.value is None and m.passed is None for m in metrics),
+            "failed_metrics": [m.name for m in metrics if m.passed is False]}
+

@@ -1,0 +1,118 @@
+"""What the metrics need from one trajectory on the common grid (`Signals`): its swing ends,
+rolling phases, q1's fast part and frequency, the slow part of N and the energy dissipated."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from analytic.case import Case
+from analytic.equations.coulomb import mechanical_energy
+from analytic.trajectory import Trajectory
+
+from .events import SwingEnds, phase_runs, swing_ends
+from .oscillation import SLOW_CUTOFF_DIVISOR, contact_mode_frequency, fast_part, mean_frequency, pendulum_frequency, slow_part
+
+
+@dataclass(frozen=True)
+class Signals:
+    """What the metrics need from one trajectory on the common grid."""
+
+    tr: Trajectory
+    dt: float
+    ends: SwingEnds
+    rolling: np.ndarray  # raw rolling runs (start, end)
+    rolling_merged: np.ndarray
+    q1_fast: np.ndarray | None
+    q1_frequency: float | None
+    n_slow: np.ndarray  # slow part of N where the averaging window fits inside the run
+    dissipated: np.ndarray
+    touch_window: np.ndarray  # per swing end after the release: fast slip amplitude / slow slip rate, s
+    q1_fast_rms: float | None = None  # RMS of q1's fast part while sliding, rad
+
+    @property
+    def has_q1(self) -> bool:
+        return self.q1_fast is not None
+
+
+#: Rolling runs of fewer samples are below the grid's resolution (a label flicker, or an
+#: engine's at-rest initial sample counted as sticking) and are not counted as phases.
+MIN_PHASE_SAMPLES = 3
+
+
+def touch_windows(case: Case, t: np.ndarray, slip: np.ndarray, phase: np.ndarray, ends: SwingEnds, dt: float) -> np.ndarray:
+    """How long before the slow slip's zero the fast oscillation can first touch zero slip, per swing end, s.
+
+    Near a swing end the slip is a slow ramp (rate s', from a line fit to the slow part
+    over the sliding samples between T0/8 and T0/50 before the swing end) plus the fast
+    mode (peak amplitude a of the fast part there); zero slip, the start of rolling, can
+    first be reached anywhere up to a / |s'| before the ramp's own zero.
+    """
+    f1 = contact_mode_frequency(case)
+    T0 = 2 * math.pi / pendulum_frequency(case)
+    fast, slow = fast_part(slip, dt, f1), slow_part(slip, dt, f1)
+    out = []
+    for te in ends.t[1:]:
+        a, b = np.searchsorted(t, [te - T0 / 8, te - T0 / 50])
+        w = phase[a:b] == "sliding"
+        if w.sum() < 10:
+            continue
+        rate = abs(np.polyfit(t[a:b][w] - te, slow[a:b][w], 1)[0])
+        if rate > 0:
+            out.append(float(np.max(np.abs(fast[a:b][w]))) / rate)
+    return np.asarray(out)
+
+
+def _trimmed(mask: np.ndarray, trim: int) -> np.ndarray:
+    """`mask` with `trim` samples dropped at both ends of each run of True."""
+    out = np.zeros(mask.size, dtype=bool)
+    d = np.diff(np.concatenate([[0], mask.astype(int), [0]]))
+    for a, b in zip(np.flatnonzero(d == 1), np.flatnonzero(d == -1)):
+        if b - a > 2 * trim:
+            out[a + trim : b - trim] = True
+    return out
+
+
+def _inner(t: np.ndarray, f1: float) -> np.ndarray:
+    """Samples farther than two periods of the slow cut-off from either end (the filter's edge transients)."""
+    edge = 2.0 * SLOW_CUTOFF_DIVISOR / f1
+    inner = (t >= t[0] + edge) & (t <= t[-1] - edge)
+    return inner if inner.any() else np.ones(t.size, dtype=bool)
+
+
+def signals(case: Case, tr: Trajectory, event_tol: float) -> Signals:
+    """Swing ends, rolling phases, q1's fast part and frequency, slow N and dissipated energy of `tr`
+    (already on a uniform grid)."""
+    dt = float(tr.t[1] - tr.t[0]) if len(tr) > 1 else 1.0
+    f1 = contact_mode_frequency(case)
+    quarter = 0.5 * math.pi / pendulum_frequency(case)
+    ends = swing_ends(tr.t, tr.q2, tr.q2dot, min_separation=quarter)
+    has_q1 = bool(np.all(np.isfinite(tr.q1)))
+    q1_fast = fast_part(tr.q1, dt, f1) if has_q1 else None
+    period = max(1, int(round(1 / (f1 * dt))))
+    freq = q1_fast_rms = None
+    sliding = tr.phase == "sliding"
+    if has_q1:
+        # away from the sliding intervals' ends by two periods of the slow cut-off: the low-pass rings
+        # after q1's jump during each rolling phase (15 deg in 10 ms in the paper case)
+        trim = int(math.ceil(2 * SLOW_CUTOFF_DIVISOR / (f1 * dt)))
+        freq = mean_frequency(q1_fast, dt, sliding, min_length=20 * period, trim=trim)
+        inner = _trimmed(sliding, trim)
+        q1_fast_rms = float(np.sqrt(np.mean(q1_fast[inner] ** 2))) if inner.any() else None
+    n_slow = slow_part(tr.normal_force, dt, f1)[_inner(tr.t, f1)]
+    touch = touch_windows(case, tr.t, tr.slip, tr.phase, ends, dt) if has_q1 else np.zeros(0)
+    return Signals(tr, dt, ends, phase_runs(tr.t, tr.phase, "rolling", min_samples=MIN_PHASE_SAMPLES),
+                   phase_runs(tr.t, tr.phase, "rolling", merge_gap=event_tol, min_samples=MIN_PHASE_SAMPLES),
+                   q1_fast, freq, n_slow, dissipated_energy(case, tr), touch, q1_fast_rms)
+
+
+
+def dissipated_energy(case: Case, tr: Trajectory) -> np.ndarray:
+    """D(t) = E(0) - E(t), J, with `analytic.equations.coulomb.mechanical_energy` (q1 = 0 where NaN)."""
+    q1 = np.where(np.isnan(tr.q1), 0.0, tr.q1)
+    q1d = np.where(np.isnan(tr.q1dot), 0.0, tr.q1dot)
+    e = mechanical_energy(case, q1, tr.q2, q1d, tr.q2dot)
+    return e[0] - e
+

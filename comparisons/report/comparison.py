@@ -1,0 +1,141 @@
+"""Run a comparison (`plan_runs`, then every job through the one child-process runner, each with a
+timeout, so one engine failing costs only its own row) and measure every pair: `run_comparison`."""
+
+from __future__ import annotations
+
+import os
+import time
+from datetime import datetime, timezone
+from typing import Any
+
+from analytic.case import Case
+from analytic.errors import BearingError
+from analytic.trajectory import Trajectory
+
+from .. import metrics
+from ..run import registry
+from ..run.provenance import machine_info, source_state
+from ..run.runner import Events, Outcome, run_jobs
+from ..units import load_case, load_tolerances
+from .plan import PAPER_MODELS, Comparison, Plan, _one_line, plan_runs
+from .results import ComparisonResult, PairResult, WorkPrecisionPoint, case_key
+
+
+def run_comparison(comp: Comparison, jobs: int | None = None, timeout: float | None = 120.0,
+                   progress: Events | None = None) -> ComparisonResult:
+    """Run every simulation of `comp` and compute every pair's metrics.
+
+    Bad input (unknown model, bad case or tolerance) raises a one-line `BearingError`
+    before anything runs; a failing model or engine becomes its row's status.  `progress`
+    receives the runner's events (`comparisons.run.progress.ProgressPrinter` prints them).
+    """
+    wall0 = time.perf_counter()
+    started = datetime.now(timezone.utc)
+    jobs = jobs if jobs is not None else max(1, min(2, os.cpu_count() or 1))
+    case, tol_overrides, models, explicit = _inputs(comp)
+    plan = plan_runs(comp, case, models, explicit)
+    outcomes = run_jobs(list(plan.jobs.values()), workers=jobs, timeout=timeout, events=progress)
+    t_runs = time.perf_counter() - wall0
+    _measure_pairs(plan, outcomes, tol_overrides)
+    timing = {
+        "started_utc": started.isoformat(timespec="seconds"),
+        "finished_utc": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+        "total_wall_time_s": time.perf_counter() - wall0,
+        "simulation_wall_time_s": t_runs,
+        "jobs": jobs,
+        "runs": {j.label or k: {"status": outcomes[k].status, "wall_time_s": outcomes[k].wall_time} for k, j in plan.jobs.items()},
+        "machine": machine_info(),
+        "source": source_state(),
+    }
+    result = ComparisonResult(comp, case, tol_overrides, plan.pairs, {k: outcomes[k] for k in plan.jobs if k.startswith("ref:")},
+                              _paper_models(comp, case, outcomes), _work_precision(comp, plan, outcomes),
+                              _clearance(plan, outcomes), timing)
+    if comp.claims:
+        from .claims import check_claims
+
+        result.claims = check_claims(result)
+    result.timing["total_wall_time_s"] = result.timing["comparison_wall_time_s"] = time.perf_counter() - wall0
+    return result
+
+
+def _inputs(comp: Comparison) -> tuple[Case, dict[str, dict[str, float]], list[str], bool]:
+    """The case, the tolerance overrides and the models, every one checked (one-line errors)."""
+    case = load_case(comp.case, **dict(comp.overrides))
+    tol_overrides = load_tolerances(comp.case, metrics.UNITS)
+    models, explicit = comp.resolved_models()
+    for key in tol_overrides:
+        if key != "*" and key not in registry.names():
+            raise BearingError(f"tolerances.{key}: no model or engine of that name; known: {', '.join(registry.names())}")
+    registry.get(comp.reference)  # a reference that cannot run is a one-line error now, not a failed row per pair
+    return case, tol_overrides, models, explicit
+
+
+def _measure_pairs(plan: Plan, outcomes: dict[str, Outcome], tol_overrides: dict[str, dict[str, float]]) -> None:
+    """Each pending pair's status, trajectories and metrics against its aligned reference."""
+    ref_cache: dict = {}
+    for pair in plan.pairs:
+        if pair.status != "pending":
+            continue
+        o, ref_o = outcomes[pair.model], outcomes[plan.pair_references[pair.model]]
+        pair.status, pair.message, pair.wall_time = o.status, o.message, o.wall_time
+        pair.trajectory = o.trajectory if o.ok else None
+        if not ref_o.ok:
+            pair.status, pair.message = "failed", f"reference failed: {ref_o.status}: {ref_o.message}"
+            continue
+        pair.reference = ref_o.trajectory
+        if not o.ok:
+            continue
+        _measure(pair, ref_o.trajectory, o.trajectory, {**tol_overrides.get("*", {}), **tol_overrides.get(pair.model, {})},
+                 ref_cache)
+
+
+def _measure(pair: PairResult, ref: Trajectory, tr: Trajectory, overrides: dict[str, float], cache: dict) -> None:
+    try:
+        pc = metrics.compare_pair(pair.aligned_case, ref, tr, kind=pair.kind, overrides=overrides, cache=cache)
+        pair.metrics, pair.tolerances, pair.on_grid = pc.metrics, pc.tolerances, (pc.reference, pc.test)
+    except Exception as exc:  # a trajectory the metrics cannot digest is that row's failure
+        pair.status, pair.message = "failed", f"metrics: {_one_line(exc)}"
+    if pair.trajectory is not None:
+        pair.versions = {**pair.versions, **{str(k): str(v) for k, v in pair.trajectory.meta.get("versions", {}).items()}}
+
+
+def _work_precision(comp: Comparison, plan: Plan, outcomes: dict[str, Outcome]) -> list[WorkPrecisionPoint]:
+    """Each work-precision run's swing-end and q2 errors against the first seconds of its aligned reference."""
+    wp: list[WorkPrecisionPoint] = []
+    for name, f, settings, key, aligned in plan.work_precision:
+        o, ref_o = outcomes[key], outcomes[plan.pair_references[name]]
+        amp = rms = None
+        status, message = o.status, o.message
+        if o.ok and ref_o.ok:
+            try:
+                ref = ref_o.trajectory.window(0.0, comp.work_precision.t_end)
+                ms, _ = metrics.compare_pair(aligned, ref, o.trajectory, kind="engine")
+                amp = next(m.value for m in ms if m.name == "swing_amplitude_error")
+                rms = next(m.value for m in ms if m.name == "q2_rms_error")
+            except Exception as exc:
+                status, message = "failed", f"metrics: {_one_line(exc)}"
+        wp.append(WorkPrecisionPoint(name, f, settings, status, message, o.wall_time if o.status in ("ok", "failed") else None,
+                                     amp, rms))
+    return wp
+
+
+def _paper_models(comp: Comparison, case: Case, outcomes: dict[str, Outcome]) -> dict[str, Trajectory]:
+    """The paper's models on the case itself (for the claims): the reference and the one-angle models."""
+    out: dict[str, Trajectory] = {}
+    ref_case = outcomes[case_key(case)]
+    if ref_case.ok:
+        out[comp.reference] = ref_case.trajectory
+    for name in PAPER_MODELS:
+        o = outcomes.get(f"claims:{name}") or outcomes.get(name)
+        if o is not None and o.ok and name not in out:
+            out[name] = o.trajectory
+    return out
+
+
+def _clearance(plan: Plan, outcomes: dict[str, Outcome]) -> list[dict[str, Any]]:
+    out = []
+    for ratio, key, err in plan.clearance:
+        o = outcomes.get(key) if key else None
+        out.append({"ratio": ratio, "status": o.status if o else "failed", "message": o.message if o else err,
+                    "trajectory": o.trajectory if o is not None and o.ok else None})
+    return out

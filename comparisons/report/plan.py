@@ -1,0 +1,196 @@
+"""What a comparison runs: one case, a reference model and a list of models and engines.
+
+For each model or engine the reference is re-run on that engine's *aligned* case (its
+``aligned_case(case)``, e.g. ``mu_static = mu_kinetic`` for a one-coefficient engine), so
+each pair compares like with like; the pair records which case values changed and the
+engine's alignment notes.  Besides the pairs, a comparison runs
+
+* a work-precision study per engine: the engine at its default step ``dt`` times each of
+  `WorkPrecision.factors` over a short `WorkPrecision.t_end`, error against the aligned
+  reference's first seconds, and wall time;
+* the reference at several bearing radii (`ClearanceStudy`), for the paper's claim that
+  rolling lasts longer as R/r grows;
+* the paper's one-angle models on the case itself, for the claims (`comparisons.report.claims`).
+
+`plan_runs` turns a `Comparison` into the jobs (`comparisons.run.runner.Job`) and the pairs
+waiting for them; every job is independent.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Mapping, Sequence
+
+from analytic.case import Case
+from analytic.errors import BearingError, EngineUnavailable
+from engines.base import merge_settings
+
+from ..run import registry
+from ..run.runner import Job, simulation
+from .results import PairResult, case_key
+
+PAPER_MODELS = ("coulomb", "dahl", "friction-circle", "viscous")
+
+
+@dataclass(frozen=True)
+class WorkPrecision:
+    """Each engine at ``dt * factor`` for every factor, over `t_end` seconds (kept short: it is a cost study)."""
+
+    t_end: float = 3.0
+    factors: tuple[float, ...] = (4.0, 2.0, 1.0)
+
+
+@dataclass(frozen=True)
+class ClearanceStudy:
+    """The reference at these bearing radii (in units of the journal radius), `t_end` seconds each."""
+
+    ratios: tuple[float, ...] = (1.002, 1.01, 1.05, 1.2)
+    t_end: float = 15.0
+
+
+@dataclass(frozen=True)
+class Comparison:
+    """What to compare: a case (name or path, plus overrides), a reference and models."""
+
+    case: str | Path = "paper"
+    models: Sequence[str] | None = None  # None: every registered model and engine but the reference
+    reference: str = "coulomb"
+    t_end: float = 15.0
+    sample_dt: float = 1e-4
+    overrides: Mapping[str, Any] = field(default_factory=dict)
+    work_precision: WorkPrecision | None = WorkPrecision()
+    clearance: ClearanceStudy | None = ClearanceStudy()
+    claims: bool = True
+
+    def resolved_models(self) -> tuple[list[str], bool]:
+        """The model list (names checked, reference removed) and whether it was given explicitly."""
+        registry.kind(self.reference)  # one-line error for an unknown name
+        if self.models is None:
+            return [n for n in registry.names() if n != self.reference], False
+        out = []
+        for name in self.models:
+            registry.kind(name)
+            if name != self.reference and name not in out:
+                out.append(name)
+        return out, True
+
+
+@dataclass
+class Plan:
+    """The jobs of a comparison and what each result is for."""
+
+    jobs: dict[str, Job] = field(default_factory=dict)
+    pairs: list[PairResult] = field(default_factory=list)
+    pair_references: dict[str, str] = field(default_factory=dict)  # model -> key of its reference run
+    work_precision: list[tuple[str, float, dict[str, Any], str, Case]] = field(default_factory=list)
+    clearance: list[tuple[float, str | None, str]] = field(default_factory=list)  # (ratio, job key, error)
+
+
+def _one_line(exc: BaseException) -> str:
+    text = str(exc).strip().splitlines()
+    return f"{type(exc).__name__}: {text[0] if text else ''}".rstrip(": ")
+
+
+def engine_settings(name: str, case: Case) -> dict[str, Any] | None:
+    """The engine's effective settings on `case` (defaults, then the case's engines table), None for models."""
+    if registry.kind(name) != "engine":
+        return None
+    sim = registry.get(name)
+    return merge_settings(name, sim.default_settings(case), case, {})
+
+
+def plan_runs(comp: Comparison, case: Case, models: Sequence[str], explicit: bool) -> Plan:
+    """Every run of `comp` on `case`: the reference on the case and on each aligned case, each model
+    and engine, the work-precision runs, the one-angle models for the claims and the clearance study.
+
+    Bad input (a bad setting in the case's engines table) raises a one-line `BearingError`; an
+    engine that cannot run becomes its pair's status.
+    """
+    plan = Plan()
+    _add_reference(plan, comp, case, f"{comp.reference} (reference)", comp.t_end)
+    for name in models:
+        _add_pair(plan, comp, case, name, explicit)
+    if comp.claims:
+        for name in PAPER_MODELS:
+            if name != comp.reference and name not in plan.jobs:
+                plan.jobs[f"claims:{name}"] = simulation(f"claims:{name}", name, case, comp.t_end, label=f"{name} (claims)",
+                                                         weight=0.5, sample_dt=comp.sample_dt)
+    if comp.clearance is not None:
+        _add_clearance(plan, comp, case)
+    return plan
+
+
+def _add_reference(plan: Plan, comp: Comparison, c: Case, label: str, t_end: float) -> str:
+    key = case_key(c) + (f"@{t_end:g}" if t_end != comp.t_end else "")
+    if key not in plan.jobs:
+        plan.jobs[key] = simulation(key, comp.reference, c, t_end, label=label, weight=1.0, sample_dt=comp.sample_dt)
+    return key
+
+
+def _add_pair(plan: Plan, comp: Comparison, case: Case, name: str, explicit: bool) -> None:
+    """The pair of `name`: its run on its aligned case, that case's reference run and its work-precision runs."""
+    kind = registry.kind(name)
+    reason = registry.unavailable_reason(name)
+    if reason:
+        plan.pairs.append(PairResult(name, kind, "unavailable", reason, requested=explicit))
+        return
+    try:
+        sim = registry.get(name)
+    except EngineUnavailable as exc:  # the package is there but does not import
+        plan.pairs.append(PairResult(name, kind, "unavailable", str(exc), requested=explicit))
+        return
+    try:
+        if kind == "engine" and hasattr(sim, "aligned_parameters"):
+            sim.aligned_parameters(case)  # the case's settings for this engine, checked before anything runs
+        aligned = sim.aligned_case(case)
+        notes = list(sim.alignment_notes(case))
+    except BearingError:
+        raise
+    except Exception as exc:
+        plan.pairs.append(PairResult(name, kind, "failed", f"aligning the case: {_one_line(exc)}", requested=explicit))
+        return
+    changes = case.changes_to(aligned)
+    ref_label = f"{comp.reference} on {name}'s aligned case" if changes else f"{comp.reference} (reference)"
+    plan.pairs.append(PairResult(name, kind, "pending", "", getattr(sim, "description", ""), aligned_case=aligned,
+                                 case_changes=changes, alignment_notes=notes, requested=explicit,
+                                 versions=dict(sim.versions()) if hasattr(sim, "versions") else {}))
+    plan.pair_references[name] = _add_reference(plan, comp, aligned, ref_label, comp.t_end)
+    plan.jobs[name] = simulation(name, name, aligned, comp.t_end, label=name, weight=10.0 if kind == "engine" else 0.5,
+                                 sample_dt=comp.sample_dt)
+    if kind == "engine" and comp.work_precision is not None:
+        _add_work_precision(plan, comp, name, aligned)
+
+
+def _add_work_precision(plan: Plan, comp: Comparison, name: str, aligned: Case) -> None:
+    """The engine at its default step times each factor, all sampled at the coarsest step."""
+    try:
+        settings = engine_settings(name, aligned)
+    except BearingError:
+        raise
+    except Exception:  # the main run reports what is wrong with this engine
+        settings = None
+    if not settings or "dt" not in settings:
+        return
+    base = float(settings["dt"])
+    wp_dt = base * max(comp.work_precision.factors)
+    for f in comp.work_precision.factors:
+        key = f"wp:{name}:{f:g}"
+        plan.jobs[key] = simulation(key, name, aligned, comp.work_precision.t_end,
+                                    label=f"{name} dt x{f:g} ({comp.work_precision.t_end:g} s, work-precision)",
+                                    weight=5.0, sample_dt=wp_dt, dt=base * f)
+        plan.work_precision.append((name, f, {"dt": base * f}, key, aligned))
+
+
+def _add_clearance(plan: Plan, comp: Comparison, case: Case) -> None:
+    t_end = min(comp.clearance.t_end, comp.t_end)
+    for ratio in comp.clearance.ratios:
+        try:
+            c = case.with_values(bearing_radius=ratio * case.journal_radius)
+        except BearingError as exc:
+            plan.clearance.append((ratio, None, str(exc)))
+            continue
+        key = f"clearance:{ratio:g}"
+        plan.jobs[key] = simulation(key, comp.reference, c, t_end, label=f"{comp.reference} at R/r = {ratio:g} ({t_end:g} s)",
+                                    weight=0.8, sample_dt=comp.sample_dt)
+        plan.clearance.append((ratio, key, ""))
