@@ -74,159 +74,185 @@ def simulate(
     wall0 = time.perf_counter()
     grid = sampling_grid(t_end, sample_dt)
     atol = solver_tolerances(rtol, atol, event_resolution)
-    eps1 = 0.0 if eps_limit else case.eps_roll
-    eps2 = 0.0 if eps_limit else case.eps_slip
-    p = run_params(case, eps1, eps2)
-    c, r = case.clearance, case.journal_radius
-
-    y = np.array([case.q1_initial, case.q2_initial, case.q1dot_initial, case.q2dot_initial, 0.0])
-    out_y = np.full((grid.size if grid is not None else 0, 5), np.nan)
-    out_mode = np.zeros(out_y.shape[0], dtype=np.int8)
-    out_fdir = np.zeros(out_y.shape[0])
-    empty = np.empty(0)
-    sol_t = np.empty(100_000)
-    sol_y = np.empty((100_000, 5))
-    breaks: list[tuple[float, int, np.ndarray, int, float]] = []  # (t, 0 pre / 1 post, y, mode, fdir)
-    log: list[dict] = []
-    seg_bounds: list[tuple[int, int, int, float]] = []  # solver-point index range per mode
-    projection_loss = 0.0
-    n_steps = n_rhs = 0
-
-    def enter_contact(t: float, y: np.ndarray) -> tuple[int, float]:
-        """Rolling if Eq. 8 holds at this zero-slip state, else the transition (Eq. 9)."""
-        _, N, F = rolling_accel(y[0], y[1], y[3], p)
-        if abs(F) <= case.mu_static * N:
-            log.append({"t": t, "kind": "rolling_start"})
-            return ROLLING, 0.0
-        log.append({"t": t, "kind": "transition_start"})
-        return _break_away(F, eps2)
-
-    t = 0.0
-    slip0 = c * y[2] + r * y[3]
-    if abs(slip0) > eps1:
-        mode, fdir = SLIDING, -math.copysign(1.0, slip0)
-    else:
-        projection_loss += project_to_rolling(case, y) if slip0 else 0.0
-        mode, fdir = enter_contact(0.0, y)
-    g_entry = np.empty(4)
-
-    def entry_problem(t: float, y: np.ndarray, mode: int, fdir: float) -> tuple[int, str] | None:
-        """(status, why) if the mode entered at (t, y) cannot run, else None.  An event function
-        that starts beyond its zero never fires, so N > 0 and the distance from Painleve's
-        singularity are checked as each mode starts (the release, and after every switch)."""
-        p[MODE_SLOT], p[FDIR_SLOT] = mode, fdir
-        events(t, y, p, g_entry)
-        if g_entry[3] <= 0:
-            return 2, _painleve_text(case, y, fdir, p)
-        if g_entry[1] <= 0:
-            return 1, f"N = {g_entry[1]:.4g} N <= 0 on entering {PHASE_NAMES[mode]}"
-        return None
-
-    problem = entry_problem(0.0, y, mode, fdir)
-    if problem is not None:
-        status, why = problem
-        raise SimulationError(f"coulomb: {why} at the initial state" if status == 2 else f"coulomb: no contact at the initial state ({why})")
-    gi = si = 0
-    h = 0.0
-    status, message = 0, "reached t_end"
-    new_segment = True
-    while True:
-        p[MODE_SLOT], p[FDIR_SLOT] = mode, fdir
-        if new_segment:
-            if si == sol_t.size:
-                sol_t, sol_y = np.concatenate([sol_t, sol_t]), np.concatenate([sol_y, sol_y])
-            sol_t[si], sol_y[si] = t, y
-            si += 1
-            seg_bounds.append((si - 1, si - 1, mode, fdir))
-        g0 = gi
-        code, t_new, y_new, which, gi, si, h, ns, nr = dop853.integrate(
-            COULOMB, EVENT_DIRECTIONS[mode], t, y, t_end, p, rtol, atol, h,
-            grid if grid is not None else empty, gi, out_y, sol_t, sol_y, si, 10_000_000, event_resolution)
-        n_steps += ns
-        n_rhs += nr
-        if progress is not None:
-            progress(t_new, t_end)
-        out_mode[g0:gi], out_fdir[g0:gi] = mode, fdir
-        seg_bounds[-1] = (seg_bounds[-1][0], si, mode, fdir)
-        t, y = t_new, y_new.copy()
-        new_segment = False
-        if code == dop853.BUFFER_FULL:  # the step was accepted but not stored: store it, go on
-            sol_t, sol_y = np.concatenate([sol_t, sol_t]), np.concatenate([sol_y, sol_y])
-            sol_t[si], sol_y[si] = t, y
-            si += 1
-            continue
-        if code == dop853.REACHED_END:
-            break
-        if code != dop853.EVENT:
-            raise SimulationError(f"coulomb: integration failed at t = {t:.9g} s in {PHASE_NAMES[mode]}: {dop853.failure_text(code)}")
-        if len(log) >= max_events:
-            raise SimulationError(
-                f"coulomb: more than max_events={max_events} mode switches by t = {t:.6g} s (Zeno-like chattering); "
-                "raise max_events or widen eps_slip - eps_roll"
-            )
-        breaks.append((t, 0, y.copy(), mode, fdir))
-        if which == 1:
-            log.append({"t": t, "kind": "contact_lost"})
-            status, message = 1, f"contact lost (N = 0) at t = {t:.9g} s"
-            break
-        if which == 3:
-            log.append({"t": t, "kind": "painleve"})
-            status, message = 2, f"{_painleve_text(case, y, fdir, p)} at t = {t:.9g} s"
-            break
-        if mode == SLIDING or (mode == TRANSITION and which == 2):
-            removed = project_to_rolling(case, y) if eps1 > 0 else 0.0
-            projection_loss += removed
-            log.append({"t": t, "kind": "rolling_entry", "energy_removed": removed})
-            mode, fdir = enter_contact(t, y)
-        elif mode == ROLLING:
-            log.append({"t": t, "kind": "rolling_end"})
-            mode, fdir = _break_away(rolling_accel(y[0], y[1], y[3], p)[2], eps2)
-            log.append({"t": t, "kind": "transition_start"})
-        else:  # transition reached eps2
-            log.append({"t": t, "kind": "sliding_start"})
-            mode = SLIDING
-        breaks.append((t, 1, y.copy(), mode, fdir))
-        problem = entry_problem(t, y, mode, fdir)
-        if problem is not None:
-            status, why = problem
-            log.append({"t": t, "kind": "contact_lost" if status == 1 else "painleve"})
-            message = f"contact lost ({why}) at t = {t:.9g} s" if status == 1 else f"{why} at t = {t:.9g} s"
-            break
-        new_segment = True
-        h = 0.0
-
-    if grid is None:
-        t_s, y_s = sol_t[:si].copy(), sol_y[:si].copy()
-        modes = np.empty(si, dtype=np.int8)
-        fdirs = np.empty(si)
-        for a, b, mode_k, fdir_k in seg_bounds:
-            modes[a:b], fdirs[a:b] = mode_k, fdir_k
-    else:
-        keep = ~np.isnan(out_y[:, 0])
-        bt = np.array([b_[0] for b_ in breaks])
-        rank = np.concatenate([np.full(int(keep.sum()), 2), [b_[1] for b_ in breaks]])
-        t_all = np.concatenate([grid[keep], bt])
-        order = np.lexsort((rank, t_all))
-        t_s = t_all[order]
-        y_s = np.concatenate([out_y[keep], np.array([b_[2] for b_ in breaks]).reshape(-1, 5)])[order]
-        modes = np.concatenate([out_mode[keep], np.array([b_[3] for b_ in breaks], dtype=np.int8)])[order]
-        fdirs = np.concatenate([out_fdir[keep], np.array([b_[4] for b_ in breaks])])[order]
-    N = np.empty(t_s.size)
-    slip = np.empty(t_s.size)
-    torque = np.empty(t_s.size)
-    outputs(y_s, modes, fdirs, p, N, slip, torque)
-    phase = np.array(PHASE_NAMES)[modes]
+    run = _HybridRun(case, grid, 0.0 if eps_limit else case.eps_roll, 0.0 if eps_limit else case.eps_slip)
+    status, message = run.integrate(t_end, rtol, atol, max_events, event_resolution, progress)
+    t_s, y_s, N, slip, torque, phase = run.samples()
     meta = model_meta(
         "coulomb", case, wall0,
         solver={"method": "DOP853 (numba), events on the dense output (Brent)", "rtol": rtol, "atol": atol,
-                "n_steps": n_steps, "n_rhs": n_rhs},
-        options={"t_end": t_end, "sample_dt": sample_dt, "eps_limit": eps_limit, "eps_roll": eps1,
-                 "eps_slip": eps2, "max_events": max_events, "event_resolution": event_resolution},
-        events=log, status=status, message=message,
-        extra={"projection_energy_loss": projection_loss, "n_samples": int(t_s.size)},
+                "n_steps": run.n_steps, "n_rhs": run.n_rhs},
+        options={"t_end": t_end, "sample_dt": sample_dt, "eps_limit": eps_limit, "eps_roll": run.eps1,
+                 "eps_slip": run.eps2, "max_events": max_events, "event_resolution": event_resolution},
+        events=run.log, status=status, message=message,
+        extra={"projection_energy_loss": run.projection_loss, "n_samples": int(t_s.size)},
     )
     return Trajectory(t_s, y_s[:, 0], y_s[:, 1], y_s[:, 2], y_s[:, 3], N, slip, phase, meta,
                       friction_torque=torque, friction_work=y_s[:, 4])
+
+
+class _HybridRun:
+    """One run's state: the current mode, the output buffers (the grid's samples, the solver's
+    points, both sides of every switch), the event log and the counters."""
+
+    def __init__(self, case: Case, grid: np.ndarray | None, eps1: float, eps2: float):
+        self.case, self.grid, self.eps1, self.eps2 = case, grid, eps1, eps2
+        self.p = run_params(case, eps1, eps2)
+        self.y = np.array([case.q1_initial, case.q2_initial, case.q1dot_initial, case.q2dot_initial, 0.0])
+        self.out_y = np.full((grid.size if grid is not None else 0, 5), np.nan)
+        self.out_mode = np.zeros(self.out_y.shape[0], dtype=np.int8)
+        self.out_fdir = np.zeros(self.out_y.shape[0])
+        self.sol_t = np.empty(100_000)
+        self.sol_y = np.empty((100_000, 5))
+        self.si = 0
+        self.breaks: list[tuple[float, int, np.ndarray, int, float]] = []  # (t, 0 pre / 1 post, y, mode, fdir)
+        self.log: list[dict] = []
+        self.seg_bounds: list[tuple[int, int, int, float]] = []  # solver-point index range per mode
+        self.projection_loss = 0.0
+        self.n_steps = self.n_rhs = 0
+        self._g = np.empty(4)
+        self.mode, self.fdir = self._initial_mode()
+        problem = self._entry_problem(0.0, self.y)
+        if problem is not None:
+            status, why = problem
+            raise SimulationError(f"coulomb: {why} at the initial state" if status == 2 else f"coulomb: no contact at the initial state ({why})")
+
+    def _initial_mode(self) -> tuple[int, float]:
+        """Sliding if the initial slip exceeds eps1; otherwise the state is projected onto zero slip and
+        the stick test decides (an at-rest contact is a rolling contact)."""
+        y, case = self.y, self.case
+        slip0 = case.clearance * y[2] + case.journal_radius * y[3]
+        if abs(slip0) > self.eps1:
+            return SLIDING, -math.copysign(1.0, slip0)
+        self.projection_loss += project_to_rolling(case, y) if slip0 else 0.0
+        return self._enter_contact(0.0, y)
+
+    def _enter_contact(self, t: float, y: np.ndarray) -> tuple[int, float]:
+        """Rolling if Eq. 8 holds at this zero-slip state, else the transition (Eq. 9)."""
+        _, N, F = rolling_accel(y[0], y[1], y[3], self.p)
+        if abs(F) <= self.case.mu_static * N:
+            self.log.append({"t": t, "kind": "rolling_start"})
+            return ROLLING, 0.0
+        self.log.append({"t": t, "kind": "transition_start"})
+        return _break_away(F, self.eps2)
+
+    def _entry_problem(self, t: float, y: np.ndarray) -> tuple[int, str] | None:
+        """(status, why) if the current mode, entered at (t, y), cannot run, else None.  An event
+        function that starts beyond its zero never fires, so N > 0 and the distance from Painleve's
+        singularity are checked as each mode starts (the release, and after every switch)."""
+        p, g = self.p, self._g
+        p[MODE_SLOT], p[FDIR_SLOT] = self.mode, self.fdir
+        events(t, y, p, g)
+        if g[3] <= 0:
+            return 2, _painleve_text(self.case, y, self.fdir, p)
+        if g[1] <= 0:
+            return 1, f"N = {g[1]:.4g} N <= 0 on entering {PHASE_NAMES[self.mode]}"
+        return None
+
+    def _store(self, t: float, y: np.ndarray) -> None:
+        """Append a solver point, doubling the buffers when full."""
+        if self.si == self.sol_t.size:
+            self.sol_t, self.sol_y = np.concatenate([self.sol_t, self.sol_t]), np.concatenate([self.sol_y, self.sol_y])
+        self.sol_t[self.si], self.sol_y[self.si] = t, y
+        self.si += 1
+
+    def integrate(self, t_end: float, rtol: float, atol: float, max_events: int, event_resolution: float,
+                  progress: Callable[[float, float], None] | None) -> tuple[int, str]:
+        """Integrate mode after mode until t_end, contact loss or Painleve's paradox: (status, message)."""
+        grid = self.grid if self.grid is not None else np.empty(0)
+        t, y, p = 0.0, self.y, self.p
+        gi, h = 0, 0.0
+        new_segment = True
+        while True:
+            p[MODE_SLOT], p[FDIR_SLOT] = self.mode, self.fdir
+            if new_segment:
+                self._store(t, y)
+                self.seg_bounds.append((self.si - 1, self.si - 1, self.mode, self.fdir))
+            g0 = gi
+            code, t_new, y_new, which, gi, self.si, h, ns, nr = dop853.integrate(
+                COULOMB, EVENT_DIRECTIONS[self.mode], t, y, t_end, p, rtol, atol, h,
+                grid, gi, self.out_y, self.sol_t, self.sol_y, self.si, 10_000_000, event_resolution)
+            self.n_steps += ns
+            self.n_rhs += nr
+            if progress is not None:
+                progress(t_new, t_end)
+            self.out_mode[g0:gi], self.out_fdir[g0:gi] = self.mode, self.fdir
+            self.seg_bounds[-1] = (self.seg_bounds[-1][0], self.si, self.mode, self.fdir)
+            t, y = t_new, y_new.copy()
+            new_segment = False
+            if code == dop853.BUFFER_FULL:  # the step was accepted but not stored: store it, go on
+                self._store(t, y)
+                continue
+            if code == dop853.REACHED_END:
+                return 0, "reached t_end"
+            if code != dop853.EVENT:
+                raise SimulationError(f"coulomb: integration failed at t = {t:.9g} s in {PHASE_NAMES[self.mode]}: "
+                                      f"{dop853.failure_text(code)}")
+            if len(self.log) >= max_events:
+                raise SimulationError(
+                    f"coulomb: more than max_events={max_events} mode switches by t = {t:.6g} s (Zeno-like chattering); "
+                    "raise max_events or widen eps_slip - eps_roll"
+                )
+            stop = self._switch(t, y, which)
+            if stop is not None:
+                return stop
+            new_segment = True
+            h = 0.0
+
+    def _switch(self, t: float, y: np.ndarray, which: int) -> tuple[int, str] | None:
+        """The mode after event `which` at (t, y), both sides recorded; (status, message) if the run stops."""
+        self.breaks.append((t, 0, y.copy(), self.mode, self.fdir))
+        if which == 1:
+            self.log.append({"t": t, "kind": "contact_lost"})
+            return 1, f"contact lost (N = 0) at t = {t:.9g} s"
+        if which == 3:
+            self.log.append({"t": t, "kind": "painleve"})
+            return 2, f"{_painleve_text(self.case, y, self.fdir, self.p)} at t = {t:.9g} s"
+        if self.mode == SLIDING or (self.mode == TRANSITION and which == 2):
+            removed = project_to_rolling(self.case, y) if self.eps1 > 0 else 0.0
+            self.projection_loss += removed
+            self.log.append({"t": t, "kind": "rolling_entry", "energy_removed": removed})
+            self.mode, self.fdir = self._enter_contact(t, y)
+        elif self.mode == ROLLING:
+            self.log.append({"t": t, "kind": "rolling_end"})
+            self.mode, self.fdir = _break_away(rolling_accel(y[0], y[1], y[3], self.p)[2], self.eps2)
+            self.log.append({"t": t, "kind": "transition_start"})
+        else:  # transition reached eps2
+            self.log.append({"t": t, "kind": "sliding_start"})
+            self.mode = SLIDING
+        self.breaks.append((t, 1, y.copy(), self.mode, self.fdir))
+        problem = self._entry_problem(t, y)
+        if problem is not None:
+            status, why = problem
+            self.log.append({"t": t, "kind": "contact_lost" if status == 1 else "painleve"})
+            return status, f"contact lost ({why}) at t = {t:.9g} s" if status == 1 else f"{why} at t = {t:.9g} s"
+        return None
+
+    def samples(self) -> tuple[np.ndarray, ...]:
+        """(t, y, N, slip, torque, phase) of every sample: the grid's (or the solver's points) and both
+        sides of every switch, each with the outputs of its own mode."""
+        if self.grid is None:
+            si = self.si
+            t_s, y_s = self.sol_t[:si].copy(), self.sol_y[:si].copy()
+            modes = np.empty(si, dtype=np.int8)
+            fdirs = np.empty(si)
+            for a, b, mode_k, fdir_k in self.seg_bounds:
+                modes[a:b], fdirs[a:b] = mode_k, fdir_k
+        else:
+            breaks = self.breaks
+            keep = ~np.isnan(self.out_y[:, 0])
+            bt = np.array([b_[0] for b_ in breaks])
+            rank = np.concatenate([np.full(int(keep.sum()), 2), [b_[1] for b_ in breaks]])
+            t_all = np.concatenate([self.grid[keep], bt])
+            order = np.lexsort((rank, t_all))
+            t_s = t_all[order]
+            y_s = np.concatenate([self.out_y[keep], np.array([b_[2] for b_ in breaks]).reshape(-1, 5)])[order]
+            modes = np.concatenate([self.out_mode[keep], np.array([b_[3] for b_ in breaks], dtype=np.int8)])[order]
+            fdirs = np.concatenate([self.out_fdir[keep], np.array([b_[4] for b_ in breaks])])[order]
+        N = np.empty(t_s.size)
+        slip = np.empty(t_s.size)
+        torque = np.empty(t_s.size)
+        outputs(y_s, modes, fdirs, self.p, N, slip, torque)
+        return t_s, y_s, N, slip, torque, np.array(PHASE_NAMES)[modes]
 
 
 def _break_away(F_required: float, eps2: float) -> tuple[int, float]:

@@ -55,100 +55,123 @@ def run(
     wall0 = time.perf_counter()
     grid = sampling_grid(t_end, sample_dt)
     atol = solver_tolerances(rtol, atol, event_resolution)
-    y = np.array([case.q2_initial, case.q2dot_initial, *internal0, 0.0])
-    n = y.size
-    empty = np.empty(0)
-    out_y = np.full((grid.size if grid is not None else 0, n), np.nan)
-    stuck = np.zeros(out_y.shape[0], dtype=bool)
-    sol_t = np.empty(20_000)
-    sol_y = np.empty((20_000, n))
-    sol_stuck: list[tuple[int, int]] = []
-    breaks: list[tuple[float, np.ndarray, bool]] = []
-    events_log: list[dict] = []
-    t, gi, si, h = 0.0, 0, 0, 0.0
-    n_steps = n_rhs = 0
-    status, message = 0, "reached t_end"
-    g0 = np.empty(EVENT_DIRECTIONS.size)
-    dispatch.events(kind, 0.0, y, p, g0)
-    if g0[1] <= 0:
-        raise SimulationError(f"{model}: no bearing load at the initial state (N = {g0[1]:.4g} N); the journal is not in contact")
-    sign = np.sign(y[1]) if y[1] != 0 else 0.0
-    while True:
-        if sign == 0.0:  # at rest: moves the way the model's acceleration points, or stays
-            sign = 0.0 if stays_stuck(y, p) else _start_direction(kind, y, p)
-            if sign == 0.0:
-                events_log.append({"t": t, "kind": "stuck"})
-                if si < sol_t.size:
-                    sol_t[si], sol_y[si] = t, y
-                    si += 1
-                sol_stuck.append((si - 1, si))
-                if grid is not None:
-                    rest = grid >= t
-                    out_y[rest] = y
-                    stuck[rest] = True
-                if si < sol_t.size and t < t_end:
-                    sol_t[si], sol_y[si] = t_end, y
-                    si += 1
-                    sol_stuck[-1] = (sol_stuck[-1][0], si)
-                break
-        p[-1] = sign
-        if si == sol_t.size:
-            sol_t, sol_y = np.concatenate([sol_t, sol_t]), np.concatenate([sol_y, sol_y])
-        sol_t[si], sol_y[si] = t, y
-        si += 1
-        code, t, y_new, which, gi, si, h, ns, nr = dop853.integrate(
-            kind, EVENT_DIRECTIONS, t, y, t_end, p, rtol, atol, h,
-            grid if grid is not None else empty, gi, out_y, sol_t, sol_y, si, 10_000_000, event_resolution)
-        y = y_new.copy()
-        n_steps += ns
-        n_rhs += nr
-        if progress is not None:
-            progress(t, t_end)
-        if code == dop853.BUFFER_FULL:  # the step was accepted but not stored: it is the restart point
-            sol_t, sol_y = np.concatenate([sol_t, sol_t]), np.concatenate([sol_y, sol_y])
-            continue
-        if code == dop853.REACHED_END:
-            break
-        if code != dop853.EVENT:
-            raise SimulationError(f"{model}: integration failed at t = {t:.9g} s: {dop853.failure_text(code)}")
-        if which == 1:
-            events_log.append({"t": t, "kind": "contact_lost"})
-            status, message = 1, f"bearing load reached zero at t = {t:.9g} s"
-            break
-        events_log.append({"t": t, "kind": "rate_zero"})
-        if len(events_log) > MAX_REVERSALS:
-            raise SimulationError(
-                f"{model}: more than {MAX_REVERSALS} reversals of q' by t = {t:.6g} s (Zeno-like: the swing dies out "
-                "through ever faster reversals, as sub-linear damping does near rest)")
-        breaks.append((t, y.copy(), False))
-        y[1] = 0.0
-        sign = 0.0
-        h = 0.0
-    if grid is None:
-        t_s, y_s = sol_t[:si].copy(), sol_y[:si].copy()
-        st = np.zeros(si, dtype=bool)
-        for a, b in sol_stuck:
-            st[a:b] = True
-    else:
-        keep = ~np.isnan(out_y[:, 0])
-        t_s, y_s, st = grid[keep], out_y[keep], stuck[keep]
-        if breaks:
-            t_all = np.concatenate([t_s, [b[0] for b in breaks]])
-            order = np.argsort(t_all, kind="stable")
-            t_s = t_all[order]
-            y_s = np.concatenate([y_s, np.array([b[1] for b in breaks])])[order]
-            st = np.concatenate([st, [b[2] for b in breaks]])[order]
+    seg = _Segments(model, kind, p, np.array([case.q2_initial, case.q2dot_initial, *internal0, 0.0]), grid)
+    status, message = seg.integrate(t_end, rtol, atol, event_resolution, stays_stuck, progress)
+    t_s, y_s, st = seg.samples()
     normal, torque = outputs(y_s, p)
     nan = np.full(t_s.size, np.nan)
     phase = np.array(["sliding", "rolling"])[st.astype(np.intp)]
     meta = model_meta(
         model, case, wall0,
-        solver={"method": solver_name, "rtol": rtol, "atol": atol, "n_steps": n_steps, "n_rhs": n_rhs},
+        solver={"method": solver_name, "rtol": rtol, "atol": atol, "n_steps": seg.n_steps, "n_rhs": seg.n_rhs},
         options={"t_end": t_end, "sample_dt": sample_dt, **(options or {})},
-        events=events_log, status=status, message=message, extra={"n_samples": int(t_s.size)},
+        events=seg.log, status=status, message=message, extra={"n_samples": int(t_s.size)},
     )
     return Trajectory(t_s, nan, y_s[:, 0], nan, y_s[:, 1], normal, case.journal_radius * y_s[:, 1], phase, meta,
                       friction_torque=torque, friction_work=y_s[:, -1])
+
+
+class _Segments:
+    """One run's state: a segment per direction of q', the output buffers and the event log."""
+
+    def __init__(self, model: str, kind: int, p: np.ndarray, y0: np.ndarray, grid: np.ndarray | None):
+        self.model, self.kind, self.p, self.y, self.grid = model, kind, p, y0, grid
+        n = y0.size
+        self.out_y = np.full((grid.size if grid is not None else 0, n), np.nan)
+        self.stuck = np.zeros(self.out_y.shape[0], dtype=bool)
+        self.sol_t = np.empty(20_000)
+        self.sol_y = np.empty((20_000, n))
+        self.si = 0
+        self.sol_stuck: list[tuple[int, int]] = []
+        self.breaks: list[tuple[float, np.ndarray, bool]] = []
+        self.log: list[dict] = []
+        self.n_steps = self.n_rhs = 0
+        g0 = np.empty(EVENT_DIRECTIONS.size)
+        dispatch.events(kind, 0.0, y0, p, g0)
+        if g0[1] <= 0:
+            raise SimulationError(f"{model}: no bearing load at the initial state (N = {g0[1]:.4g} N); the journal is not in contact")
+
+    def integrate(self, t_end: float, rtol: float, atol: float, event_resolution: float, stays_stuck,
+                  progress: Callable[[float, float], None] | None) -> tuple[int, str]:
+        """Segment after segment until t_end, a stuck rest or contact loss: (status, message)."""
+        kind, p, y, grid = self.kind, self.p, self.y, self.grid
+        empty = np.empty(0)
+        t, gi, h = 0.0, 0, 0.0
+        sign = np.sign(y[1]) if y[1] != 0 else 0.0
+        while True:
+            if sign == 0.0:  # at rest: moves the way the model's acceleration points, or stays
+                sign = 0.0 if stays_stuck(y, p) else _start_direction(kind, y, p)
+                if sign == 0.0:
+                    self._stay(t, y, t_end)
+                    return 0, "reached t_end"
+            p[-1] = sign
+            if self.si == self.sol_t.size:
+                self.sol_t, self.sol_y = np.concatenate([self.sol_t, self.sol_t]), np.concatenate([self.sol_y, self.sol_y])
+            self.sol_t[self.si], self.sol_y[self.si] = t, y
+            self.si += 1
+            code, t, y_new, which, gi, self.si, h, ns, nr = dop853.integrate(
+                kind, EVENT_DIRECTIONS, t, y, t_end, p, rtol, atol, h,
+                grid if grid is not None else empty, gi, self.out_y, self.sol_t, self.sol_y, self.si, 10_000_000,
+                event_resolution)
+            y = y_new.copy()
+            self.n_steps += ns
+            self.n_rhs += nr
+            if progress is not None:
+                progress(t, t_end)
+            if code == dop853.BUFFER_FULL:  # the step was accepted but not stored: it is the restart point
+                self.sol_t, self.sol_y = np.concatenate([self.sol_t, self.sol_t]), np.concatenate([self.sol_y, self.sol_y])
+                continue
+            if code == dop853.REACHED_END:
+                return 0, "reached t_end"
+            if code != dop853.EVENT:
+                raise SimulationError(f"{self.model}: integration failed at t = {t:.9g} s: {dop853.failure_text(code)}")
+            if which == 1:
+                self.log.append({"t": t, "kind": "contact_lost"})
+                return 1, f"bearing load reached zero at t = {t:.9g} s"
+            self.log.append({"t": t, "kind": "rate_zero"})
+            if len(self.log) > MAX_REVERSALS:
+                raise SimulationError(
+                    f"{self.model}: more than {MAX_REVERSALS} reversals of q' by t = {t:.6g} s (Zeno-like: the swing dies "
+                    "out through ever faster reversals, as sub-linear damping does near rest)")
+            self.breaks.append((t, y.copy(), False))
+            y[1] = 0.0
+            sign = 0.0
+            h = 0.0
+
+    def _stay(self, t: float, y: np.ndarray, t_end: float) -> None:
+        """The pendulum stays at rest from `t` on: held there in every output."""
+        self.log.append({"t": t, "kind": "stuck"})
+        if self.si < self.sol_t.size:
+            self.sol_t[self.si], self.sol_y[self.si] = t, y
+            self.si += 1
+        self.sol_stuck.append((self.si - 1, self.si))
+        if self.grid is not None:
+            rest = self.grid >= t
+            self.out_y[rest] = y
+            self.stuck[rest] = True
+        if self.si < self.sol_t.size and t < t_end:
+            self.sol_t[self.si], self.sol_y[self.si] = t_end, y
+            self.si += 1
+            self.sol_stuck[-1] = (self.sol_stuck[-1][0], self.si)
+
+    def samples(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(t, y, stuck) of every sample: the grid's (or the solver's points) and the reversals."""
+        if self.grid is None:
+            si = self.si
+            t_s, y_s = self.sol_t[:si].copy(), self.sol_y[:si].copy()
+            st = np.zeros(si, dtype=bool)
+            for a, b in self.sol_stuck:
+                st[a:b] = True
+            return t_s, y_s, st
+        keep = ~np.isnan(self.out_y[:, 0])
+        t_s, y_s, st = self.grid[keep], self.out_y[keep], self.stuck[keep]
+        if self.breaks:
+            t_all = np.concatenate([t_s, [b[0] for b in self.breaks]])
+            order = np.argsort(t_all, kind="stable")
+            t_s = t_all[order]
+            y_s = np.concatenate([y_s, np.array([b[1] for b in self.breaks])])[order]
+            st = np.concatenate([st, [b[2] for b in self.breaks]])[order]
+        return t_s, y_s, st
 
 
 def _start_direction(kind: int, y: np.ndarray, p: np.ndarray) -> float:

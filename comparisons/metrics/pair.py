@@ -78,7 +78,13 @@ def compare_pair(case: Case, ref: Trajectory, test: Trajectory, kind: str = "eng
 
 
 def pair_metrics(case: Case, sr: Signals, sx: Signals, tol: Mapping[str, Tolerance], event_tol: float) -> list[Metric]:
-    """The metrics of `CATALOGUE` from the two trajectories' signals."""
+    """The metrics of `CATALOGUE` from the two trajectories' signals (`sr` the reference's), in catalogue order."""
+    return [*_q2_metrics(sr, sx, tol), *_swing_end_metrics(case, sr, sx, tol), *_q1_metrics(sr, sx, tol),
+            *_contact_metrics(sr, sx, tol, event_tol), *_force_and_energy_metrics(sr, sx, tol)]
+
+
+def _q2_metrics(sr: Signals, sx: Signals, tol: Mapping[str, Tolerance]) -> list[Metric]:
+    """The pendulum angle point by point: RMS and largest error, and the tolerance tube."""
     R, X = sr.tr, sx.tr
     out: list[Metric] = []
     e2 = (X.q2 - R.q2) * DEG
@@ -91,7 +97,12 @@ def pair_metrics(case: Case, sr: Signals, sx: Signals, tol: Mapping[str, Toleran
     tb = tube(R.t, R.q2, X.q2, dts / span, dA / rng)
     out.append(_metric("q2_tube_outside", 100 * tb.fraction, tol, {"first_exit_t": tb.first_exit_t, "outside_points": tb.outside,
                                                                      "half_width_t": dts, "half_width_q2_deg": dA * DEG}))
-    # swing ends
+    return out
+
+
+def _swing_end_metrics(case: Case, sr: Signals, sx: Signals, tol: Mapping[str, Tolerance]) -> list[Metric]:
+    """The swing ends matched in order: their count, amplitudes, times and the amplitude lost per half swing."""
+    out: list[Metric] = []
     quarter = 0.5 * math.pi / pendulum_frequency(case)
     n = match_in_order(sr.ends, sx.ends, quarter)
     ar, ax = np.abs(sr.ends.q2[:n]), np.abs(sx.ends.q2[:n])
@@ -111,7 +122,13 @@ def pair_metrics(case: Case, sr: Signals, sx: Signals, tol: Mapping[str, Toleran
     out.append(_metric("amplitude_loss_mean_error", mean_err, tol,
                        {"mean_loss_ref_deg": float(np.mean(lr) * DEG) if lr.size else None,
                         "mean_loss_deg": float(np.mean(lx) * DEG) if lx.size else None}))
-    # q1
+    return out
+
+
+def _q1_metrics(sr: Signals, sx: Signals, tol: Mapping[str, Tolerance]) -> list[Metric]:
+    """The contact angle (two-angle models only): difference, chatter frequency and amplitude, range."""
+    R, X = sr.tr, sx.tr
+    out: list[Metric] = []
     if sx.has_q1 and sr.has_q1:
         e1 = (X.q1 - R.q1) * DEG
         out.append(_metric("q1_rms_difference", float(np.sqrt(np.mean(e1**2))), tol))
@@ -133,7 +150,12 @@ def pair_metrics(case: Case, sr: Signals, sx: Signals, tol: Mapping[str, Toleran
         why = "model has no contact angle q1 (one-angle model)" if not sx.has_q1 else "reference has no q1"
         for name in ("q1_rms_difference", "q1_sliding_frequency_error", "q1_fast_amplitude_error", "q1_range_error"):
             out.append(_metric(name, None, tol, note=why))
-    # contact events
+    return out
+
+
+def _contact_metrics(sr: Signals, sx: Signals, tol: Mapping[str, Tolerance], event_tol: float) -> list[Metric]:
+    """The rolling (sticking) phases: count, time in all and per swing end, start times matched one to one."""
+    out: list[Metric] = []
     out.append(_metric("rolling_phase_count_difference", float(len(sx.rolling_merged) - len(sr.rolling_merged)), tol,
                        {"reference": len(sr.rolling_merged), "model": len(sx.rolling_merged),
                         "reference_raw": len(sr.rolling), "model_raw": len(sx.rolling), "merge_gap_s": event_tol}))
@@ -150,7 +172,13 @@ def pair_metrics(case: Case, sr: Signals, sx: Signals, tol: Mapping[str, Toleran
                         "matched": len(match.pairs), "tolerance_s": event_tol}))
     out.append(_metric("rolling_start_time_error", match.worst_shift, tol, {"matched": len(match.pairs)},
                        note="" if match.pairs else "no matched rolling starts"))
-    # normal force
+    return out
+
+
+def _force_and_energy_metrics(sr: Signals, sx: Signals, tol: Mapping[str, Tolerance]) -> list[Metric]:
+    """The slow part of N's extremes and the mechanical energy dissipated."""
+    R, X = sr.tr, sx.tr
+    out: list[Metric] = []
     nmax, nmin = float(np.max(sx.n_slow)), float(np.min(sx.n_slow))
     rmax, rmin = float(np.max(sr.n_slow)), float(np.min(sr.n_slow))
     worst_n = nmax - rmax if abs(nmax - rmax) >= abs(nmin - rmin) else nmin - rmin

@@ -93,20 +93,57 @@ def _damped(s: _Stats) -> tuple[bool, dict[str, Any]]:
         "loss_per_half_swing_last_deg": float(loss[-1]) if loss.size else None}
 
 
+@dataclass
+class _Context:
+    """What every claim reads: the case, the paper's models' statistics and the criteria's scales."""
+
+    result: Any
+    case: Case
+    event_tol: float
+    stats: dict[str, _Stats]
+    plot_range: float  # deg, Fig. 3's vertical range
+    visible: float  # deg, what can be told apart at the figure's size
+    w0: float
+    half_period: float
+
+    @property
+    def coulomb(self) -> _Stats | None:
+        return self.stats.get("coulomb")
+
+    def same(self, a: str, b: str) -> dict[str, Any] | None:
+        """How far model `a`'s motion is from model `b`'s (None if either did not run)."""
+        st = self.stats
+        if a not in st or b not in st:
+            return None
+        t, aa, ab = _last_common(st[a], st[b])
+        n = min(len(st[a].sig.ends), len(st[b].sig.ends))
+        amp = float(np.max(np.abs(st[a].amplitudes[:n] - st[b].amplitudes[:n])))
+        return {"max_q2_difference_deg": _q2_diff(st[a], st[b]), "worst_amplitude_difference_deg": amp,
+                "last_common_swing_end_t": t, f"final_amplitude_{a}_deg": aa, f"final_amplitude_{b}_deg": ab,
+                "final_amplitude_difference_deg": aa - ab}
+
+    @property
+    def crit_same(self) -> str:
+        return (f"max |q2 - q2_coulomb| over the run at most {100 * VISIBLE_SHARE:g} % of Fig. 3's range "
+                f"({self.plot_range:.3g} deg), i.e. {self.visible:.2g} deg")
+
+
 def check_claims(result: Any) -> list[Claim]:
     """Every claim, from a `ComparisonResult` (the paper's models on the case, the clearance study)."""
     case: Case = result.case
     ev = _event_tol(case)
     runs: Mapping[str, Trajectory] = result.paper_models
-    st = {name: _stats(case, tr, ev) for name, tr in runs.items()}
     plot_range = 2 * abs(case.q2_initial) * DEG
-    visible = VISIBLE_SHARE * plot_range
     w0 = metrics.pendulum_frequency(case)
-    half_period = math.pi / w0
-    claims: list[Claim] = []
-    coul = st.get("coulomb")
+    ctx = _Context(result, case, ev, {name: _stats(case, tr, ev) for name, tr in runs.items()}, plot_range,
+                   VISIBLE_SHARE * plot_range, w0, math.pi / w0)
+    return [_q1_high_frequency(ctx), *_sticking_and_brief(ctx), _q2_dissipative(ctx), _dahl_same(ctx),
+            _friction_circle_damped(ctx), _viscous_reproduces(ctx), _gross_motion_equal(ctx), _rolling_grows(ctx)]
 
-    # 1 ---------------------------------------------------------------------------------
+
+def _q1_high_frequency(ctx: _Context) -> Claim:
+    """Claim 1: q1 oscillates at many times the pendulum's frequency."""
+    case, coul, w0 = ctx.case, ctx.coulomb, ctx.w0
     c = Claim("q1-high-frequency", "the contact angle q1 changes at a high frequency", "text below Eq. 10, Fig. 2",
               f"q1's dominant frequency while sliding is at least {HIGH_FREQUENCY_RATIO:g} x the pendulum's")
     if coul is not None and coul.sig.q1_frequency:
@@ -119,9 +156,12 @@ def check_claims(result: Any) -> list[Claim]:
         c.finding = (f"q1 oscillates at {coul.sig.q1_frequency:.4g} Hz while sliding, {ratio:.0f} x the pendulum's "
                      f"{f0:.3g} Hz (RMS {rms:.2g} deg about its slow part); the formula sqrt(g (mL^2+J)/((R-r) J))/2pi "
                      f"gives {metrics.contact_mode_frequency(case):.4g} Hz")
-    claims.append(c)
+    return c
 
-    # 2, 3 ------------------------------------------------------------------------------
+
+def _sticking_and_brief(ctx: _Context) -> tuple[Claim, Claim]:
+    """Claims 2 and 3: sticking at every swing end, and briefly."""
+    coul, half_period, ev = ctx.coulomb, ctx.half_period, ctx.event_tol
     c2 = Claim("sticking-each-swing-end", "there is sticking at the interface between the bearing and the journal at the "
                "end of each swing of the pendulum", "text below Eq. 10, Fig. 2",
                "the reference has a rolling (sticking) phase near every swing end after the release")
@@ -146,9 +186,12 @@ def check_claims(result: Any) -> list[Claim]:
         c3.finding = (f"rolling lasts {1e3 * per.min():.3g} to {1e3 * per.max():.3g} ms per swing end, at most "
                       f"{100 * share:.2g} % of the {half_period:.3g} s half period; {100 * total / float(coul.tr.t[-1]):.2g} % "
                       f"of the run in all" if n else "no swing ends")
-    claims += [c2, c3]
+    return c2, c3
 
-    # 4 ---------------------------------------------------------------------------------
+
+def _q2_dissipative(ctx: _Context) -> Claim:
+    """Claim 4: the swing decays as under dissipative forces (and how)."""
+    coul = ctx.coulomb
     c = Claim("q2-dissipative", "the behavior of q2 is characteristic of the response of a pendulum subject to dissipative "
               "forces", "text below Eq. 10, Fig. 2",
               "swing-end amplitudes decrease monotonically and the mechanical energy never rises (by more than 0.1 % of "
@@ -163,55 +206,54 @@ def check_claims(result: Any) -> list[Claim]:
                      f"half swings, {loss.mean():.3g} +- {loss.std():.2g} deg lost per half swing: a nearly linear decay, "
                      f"the signature of Coulomb (not viscous) damping; {nums['energy_dissipated_J']:.4g} J dissipated"
                      if loss.size else "no swings")
-    claims.append(c)
+    return c
 
-    # 5, 6, 7, 8 ------------------------------------------------------------------------
-    def same(a: str, b: str) -> dict[str, Any] | None:
-        if a not in st or b not in st:
-            return None
-        t, aa, ab = _last_common(st[a], st[b])
-        n = min(len(st[a].sig.ends), len(st[b].sig.ends))
-        amp = float(np.max(np.abs(st[a].amplitudes[:n] - st[b].amplitudes[:n])))
-        return {"max_q2_difference_deg": _q2_diff(st[a], st[b]), "worst_amplitude_difference_deg": amp,
-                "last_common_swing_end_t": t, f"final_amplitude_{a}_deg": aa, f"final_amplitude_{b}_deg": ab,
-                "final_amplitude_difference_deg": aa - ab}
 
-    crit_same = (f"max |q2 - q2_coulomb| over the run at most {100 * VISIBLE_SHARE:g} % of Fig. 3's range "
-                 f"({plot_range:.3g} deg), i.e. {visible:.2g} deg")
+def _dahl_same(ctx: _Context) -> Claim:
+    """Claim 5: Dahl's q(t) essentially the same as Coulomb's."""
+    case, visible = ctx.case, ctx.visible
     c = Claim("dahl-same", "the q-vs-t curve describing pendulum motion for the Dahl friction model is essentially the same "
-              "as that for the Coulomb model", "Dahl section, Fig. 3", crit_same)
-    d = same("dahl", "coulomb")
+              "as that for the Coulomb model", "Dahl section, Fig. 3", ctx.crit_same)
+    d = ctx.same("dahl", "coulomb")
     if d:
         c.numbers = d
         c.verdict = "holds" if d["max_q2_difference_deg"] <= visible else "does not hold"
         c.finding = (f"Dahl (gamma = {case.dahl_stiffness:.4g} N m/rad, tau_s = {case.dahl_saturation_torque:.3g} N m) "
                      f"ends at {d['final_amplitude_dahl_deg']:.4g} deg vs Coulomb's {d['final_amplitude_coulomb_deg']:.4g} deg "
                      f"(t = {d['last_common_swing_end_t']:.3g} s); q2 differs by up to {d['max_q2_difference_deg']:.3g} deg")
-    claims.append(c)
+    return c
 
+
+def _friction_circle_damped(ctx: _Context) -> Claim:
+    """Claim 6: the friction circle gives the usual damped motion."""
+    st = ctx.stats
     c = Claim("friction-circle-damped", "once again, we have the usual damped motion time history", "friction-circle section, Fig. 3",
               "damped as in claim q2-dissipative; the difference to Coulomb is reported")
     if "friction-circle" in st:
         ok, nums = _damped(st["friction-circle"])
-        d = same("friction-circle", "coulomb") or {}
+        d = ctx.same("friction-circle", "coulomb") or {}
         c.numbers = {**nums, **d}
         c.verdict = "holds" if ok else "does not hold"
         c.finding = (f"amplitudes decrease monotonically ({nums['amplitudes_deg'][0]:.4g} -> {nums['amplitudes_deg'][-1]:.4g} deg), "
                      f"energy never rises" if ok else "amplitudes or energy do not decrease monotonically")
         if d:
             c.finding += f"; q2 within {d['max_q2_difference_deg']:.3g} deg of Coulomb's"
-    claims.append(c)
+    return c
 
+
+def _viscous_reproduces(ctx: _Context) -> Claim:
+    """Claim 7: viscous friction reproduces the three complex models."""
+    st, visible = ctx.stats, ctx.visible
     c = Claim("viscous-reproduces", "the motion of the pendulum as described by any one of the three complex friction models "
               "previously considered is essentially reproduced by the simple model of viscous friction",
               "viscous section, Eq. 17 with c = 0.5 lb in s, Fig. 3",
-              crit_same.replace("q2_coulomb", "q2_other") + ", against each of Coulomb, Dahl and friction circle")
+              ctx.crit_same.replace("q2_coulomb", "q2_other") + ", against each of Coulomb, Dahl and friction circle")
     if "viscous" in st:
         nums: dict[str, Any] = {}
         worst = 0.0
         parts = []
         for other in ("coulomb", "dahl", "friction-circle"):
-            d = same("viscous", other)
+            d = ctx.same("viscous", other)
             if d:
                 nums[other] = d
                 worst = max(worst, d["max_q2_difference_deg"])
@@ -225,8 +267,12 @@ def check_claims(result: Any) -> list[Claim]:
             c.finding = ("max q2 difference of viscous to " + "; ".join(parts)
                          + (f"; its loss per half swing shrinks with the amplitude ({lv[0]:.3g} -> {lv[-1]:.3g} deg: "
                             "exponential decay, where Coulomb's is linear)" if lv.size else ""))
-    claims.append(c)
+    return c
 
+
+def _gross_motion_equal(ctx: _Context) -> Claim:
+    """Claim 8 (conclusion): the four models' gross motion alike."""
+    st, visible = ctx.stats, ctx.visible
     c = Claim("gross-motion-equal", "the gross motion of the rotor is reproduced equally well by all four models",
               "Conclusion", f"the four models' final swing-end amplitudes lie within {visible:.2g} deg "
               f"({100 * VISIBLE_SHARE:g} % of Fig. 3's range) of each other")
@@ -242,14 +288,17 @@ def check_claims(result: Any) -> list[Claim]:
         c.finding = ("final amplitudes " + ", ".join(f"{k} {v:.4g}" for k, v in finals.items())
                      + f" deg: a spread of {spread:.3g} deg; energy dissipated "
                      + ", ".join(f"{k} {v:.3g}" for k, v in diss.items()) + " J")
-    claims.append(c)
+    return c
 
-    # 9 ---------------------------------------------------------------------------------
+
+def _rolling_grows(ctx: _Context) -> Claim:
+    """Claim 9: rolling lasts longer as R/r grows."""
+    case = ctx.case
     c = Claim("rolling-grows-with-clearance", "as the ratio of the bearing radius to the journal radius, R/r, increases, "
               "rolling of longer duration becomes possible in the presence of sufficient friction", "text below Eq. 10",
               "the reference's mean rolling time per swing end grows with R/r (mu_s as in the case)")
     rows = []
-    for item in getattr(result, "clearance", []):
+    for item in getattr(ctx.result, "clearance", []):
         tr = item.get("trajectory")
         if tr is None:
             rows.append({"ratio": item["ratio"], "status": item["status"], "message": item["message"]})
@@ -270,5 +319,4 @@ def check_claims(result: Any) -> list[Claim]:
             c.finding = ("mean rolling per swing end " + ", ".join(f"R/r = {r['ratio']:g}: {r['mean_rolling_per_swing_end_ms']:.3g} ms"
                                                                    for r in ok_rows)
                          + f" (first {ok_rows[0]['t_end']:g} s of each run)")
-    claims.append(c)
-    return claims
+    return c

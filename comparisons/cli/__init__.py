@@ -1,0 +1,37 @@
+"""The ``bearing-crosscheck`` command line: ``parser`` (the sub-commands and their flags),
+``commands`` (what each does), ``inputs`` (the checks of flags and files before anything runs).
+
+Exit codes: 0 success, 1 a run failed or a check did not pass, 2 bad input (one line
+on stderr, no traceback).
+
+May import: everything in `comparisons`; nothing imports it.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+from typing import Sequence
+
+from analytic.errors import BearingError, SimulationError
+
+from .parser import build_parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Parse `argv` (default: the command line), run the command and return its exit code."""
+    args = build_parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except SimulationError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 1
+    except BearingError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130
+    except BrokenPipeError:  # the reader went away (`| head`): stop quietly, as other command-line tools do
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141
