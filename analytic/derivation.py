@@ -1,5 +1,8 @@
 """Independent symbolic derivation of the equations the reference implements.
 
+Long on purpose: every model is derived from first principles here, in one place, so that the
+tests set each printed equation beside its derivation (and import-linter keeps it test-only).
+
 Test-only: nothing in the package imports this module at run time, and sympy is
 imported here alone.  Everything is derived from first principles with
 ``sympy.physics.mechanics`` (Kane's method) and never copied from the paper,

@@ -1,5 +1,8 @@
 """Exudyn adapters: the pendulum as one planar rigid body on Exudyn's native sphere-in-hollow-sphere contact.
 
+(One module for both Exudyn engines, and so a long one: they share the case-to-Exudyn mapping, the
+model and the solve, which are written once.)
+
 Model (written against Exudyn 1.13.6; names changed in 1.12: ``mass``/``inertia`` replace
 ``physicsMass``/``physicsInertia``, ``simulationSettings.solution`` replaces ``solutionSettings``;
 `_legacy_names` maps them back for older versions, e.g. 1.11.0 in ``bearing-crosscheck engine-matrix``):

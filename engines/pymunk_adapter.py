@@ -1,5 +1,8 @@
 """pymunk (Chipmunk2D) adapters: the journal as a rigid circle inside a rigid bore.
 
+(One module for both pymunk engines, and so a long one: they share the world, the stepping and the
+read-out, written once; each adds its bore.)
+
 Two ways to build the bore:
 
 * `PymunkRing` (``pymunk-ring``): what most users would build, the bore as a ring of

@@ -182,7 +182,7 @@ print(f"rolling: q1' = -{case.journal_radius / case.clearance:.0f} q2'")
 # paper (notebook 2) have none of this: one angle, one equation.
 #
 # The project's reference integrates each regime with a compiled DOP853 and locates every switch
-# as an event on the solver's dense output (`analytic/coulomb.py`).
+# as an event on the solver's dense output (`analytic/runners/coulomb.py`).
 
 # %% [markdown]
 # ## Run the Coulomb model

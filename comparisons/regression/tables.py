@@ -50,7 +50,7 @@ def drift_table(result: CheckResult, all_rows: bool = False) -> str:
 def check_markdown(result: CheckResult) -> str:
     parts = [f"# Regression check: case `{result.case}`", "",
              f"Baseline `{result.baseline}`, t_end = {result.t_end:g} s; every engine re-run and compared with the baseline "
-             f"(not with the reference).  Tolerances: `comparisons/baselines.py` (3 x the change from dt to dt/2, "
+             f"(not with the reference).  Tolerances: `comparisons/regression/drift.py` (3 x the change from dt to dt/2, "
              f"between 1 % of and the acceptance tolerance).  Wall time {result.wall_time:.1f} s.", "",
              md_table(["engine", "status", "versions", "summary"],
                       [[e.engine, e.status, e.versions, e.message] for e in result.engines]), ""]

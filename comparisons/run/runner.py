@@ -1,5 +1,8 @@
 """The one way work runs in child processes: jobs, each with its timeout, its failure and its progress.
 
+(One idea, and a long module: the three modes share the jobs, the outcomes, the failure kinds and
+the child's protocol.)
+
 An engine that raises, segfaults, hangs or blows up must cost only its own row of a report,
 sweep, check or suite.  A `Job` is a function with its arguments (a simulation, `simulation`,
 or any other work, such as drawing a figure or a sweep task); `run_jobs` does a list of them,

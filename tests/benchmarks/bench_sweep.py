@@ -16,7 +16,7 @@ def timed(tasks, executor_kind, workers):
     try:
         with tempfile.TemporaryDirectory() as out:
             t0 = time.perf_counter()
-            sweeps.run_sweep(tasks, out, executor=ex, progress=False)
+            sweeps.run_sweep(tasks, out, executor=ex, progress=False, workers=workers)
             return time.perf_counter() - t0
     finally:
         close()

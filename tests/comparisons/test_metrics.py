@@ -1,4 +1,4 @@
-"""Metrics on synthetic signals with known answers (comparisons/metrics.py), and tolerances."""
+"""Metrics on synthetic signals with known answers (comparisons/metrics/), and tolerances."""
 
 import math
 

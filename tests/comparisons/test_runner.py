@@ -1,4 +1,5 @@
-"""Engine faults stay in their row: exceptions, crashes and hangs in a child process."""
+"""The one child-process runner (comparisons.run.runner): engine faults stay in their row (exceptions,
+crashes and hangs in a child process), in every mode, for simulations and for any other job."""
 
 import dataclasses
 import os
@@ -9,7 +10,7 @@ import pytest
 from analytic.trajectory import Trajectory
 from comparisons import load_case
 from comparisons.run import registry
-from comparisons.run.runner import RunFailure, incomplete, run_here, run_isolated
+from comparisons.run.runner import Job, RunFailure, incomplete, run_here, run_isolated, run_jobs, simulation
 from tests.fake_engines import MISSING
 
 
@@ -78,3 +79,52 @@ def test_incomplete_names_nan_and_early_stops():
     assert incomplete(tr, 0.3)[0] == "stopped"
     bad = dataclasses.replace(tr, q2=np.where(tr.t < tr.t[5], tr.q2, np.nan))
     assert incomplete(bad, 0.2) == ("nan", f"non-finite q2 from t = {tr.t[5]:.6g} s")
+
+
+def _environment_value(name, progress=None):
+    if progress is not None:
+        progress(0.5, 1.0)
+    return os.environ.get(name)
+
+
+def _exit(code):
+    os._exit(code)
+
+
+def _sleep_forever():
+    import time
+
+    while True:
+        time.sleep(0.05)
+
+
+def test_fresh_mode_runs_in_a_new_interpreter_with_the_given_environment():
+    env = {**os.environ, "BC_RUNNER_TEST": "from the parent's env argument"}
+    seen = []
+    out = run_jobs([Job("env", _environment_value, ("BC_RUNNER_TEST",)), Job("crash", _exit, (5,)),
+                    Job("hang", _sleep_forever)], workers=3, timeout=20.0, mode="fresh", env=env,
+                   events=lambda event, job, info: seen.append((event, job.key if job else None)))
+    assert out["env"].ok and out["env"].value == "from the parent's env argument"
+    assert out["crash"].status == "failed" and "exit code 5" in out["crash"].message
+    assert out["hang"].status == "timeout"
+    assert ("progress", "env") in seen and seen[0] == ("plan", None) and sum(e == "done" for e, _ in seen) == 3
+
+
+def test_a_simulation_in_a_fresh_interpreter_is_the_one_here():
+    case = load_case("paper")
+    job = simulation("viscous", "viscous", case, 0.3)
+    fresh = run_jobs([job], mode="fresh")["viscous"]
+    here = run_jobs([job], mode="here")["viscous"]
+    assert fresh.ok and here.ok and np.array_equal(fresh.trajectory.q2, here.trajectory.q2)
+
+
+def test_any_job_fails_as_one_line_and_the_heaviest_starts_first():
+    def boom():
+        raise ValueError("no good\nsecond line")
+
+    starts = []
+    out = run_jobs([Job("light", lambda: 1, weight=1.0), Job("heavy", boom, weight=9.0)], workers=1, mode="fork",
+                   events=lambda e, j, i: starts.append(j.key) if e == "start" else None)
+    assert starts == ["heavy", "light"] and out["light"].value == 1
+    assert out["heavy"].status == "failed" and out["heavy"].message.startswith("ValueError: no good")
+    assert "\n" not in out["heavy"].message
