@@ -62,6 +62,15 @@ def fast_part(y: np.ndarray, dt: float, frequency: float) -> np.ndarray:
     return np.asarray(y, dtype=float) - slow_part(y, dt, frequency)
 
 
+def _finite_runs(y: np.ndarray, mask: np.ndarray | None, min_length: int, trim: int) -> list[tuple[int, int]]:
+    """(start, stop) of the runs of `mask` (all of `y` without one), `trim` samples dropped at each end,
+    at least `min_length` long and finite throughout."""
+    mask = np.ones(y.size, dtype=bool) if mask is None else np.asarray(mask, dtype=bool)
+    d = np.diff(np.concatenate([[0], mask.astype(int), [0]]))
+    runs = [(a + trim, b - trim) for a, b in zip(np.flatnonzero(d == 1), np.flatnonzero(d == -1)) if b - a - 2 * trim >= min_length]
+    return [(a, b) for a, b in runs if np.all(np.isfinite(y[a:b]))]
+
+
 def mean_frequency(y: np.ndarray, dt: float, mask: np.ndarray | None = None, min_length: int = 64, trim: int = 0,
                    hysteresis: float = 0.2) -> float | None:
     """Mean frequency (Hz) of an oscillation `y` about zero: upward crossings per second, over the runs of `mask`.
@@ -76,10 +85,7 @@ def mean_frequency(y: np.ndarray, dt: float, mask: np.ndarray | None = None, min
     230.0
     """
     y = np.asarray(y, dtype=float)
-    mask = np.ones(y.size, dtype=bool) if mask is None else np.asarray(mask, dtype=bool)
-    d = np.diff(np.concatenate([[0], mask.astype(int), [0]]))
-    runs = [(a + trim, b - trim) for a, b in zip(np.flatnonzero(d == 1), np.flatnonzero(d == -1)) if b - a - 2 * trim >= min_length]
-    runs = [(a, b) for a, b in runs if np.all(np.isfinite(y[a:b]))]
+    runs = _finite_runs(y, mask, min_length, trim)
     if not runs:
         return None
     rms = math.sqrt(sum(float(np.sum(y[a:b] ** 2)) for a, b in runs) / sum(b - a for a, b in runs))
@@ -113,10 +119,7 @@ def dominant_frequency(y: np.ndarray, dt: float, mask: np.ndarray | None = None,
     230.0
     """
     y = np.asarray(y, dtype=float)
-    mask = np.ones(y.size, dtype=bool) if mask is None else np.asarray(mask, dtype=bool)
-    d = np.diff(np.concatenate([[0], mask.astype(int), [0]]))
-    runs = [(a + trim, b - trim) for a, b in zip(np.flatnonzero(d == 1), np.flatnonzero(d == -1)) if b - a - 2 * trim >= min_length]
-    runs = [(a, b) for a, b in runs if np.all(np.isfinite(y[a:b]))]
+    runs = _finite_runs(y, mask, min_length, trim)
     if not runs:
         return None
     longest = max(b - a for a, b in runs)

@@ -1,4 +1,4 @@
-"""The validation report: what to compare (``plan``), running it and measuring every pair
+"""The validation report: what to compare (``spec``) and the runs it takes (``plan``), running them and measuring every pair
 (``comparison``, ``results``), the paper's claims (``claims``), and the report's tables, figures,
 ``report.md``, ``index.html`` and ``metrics.json`` (``tables``, ``figures``, ``markdown``,
 ``html``, ``document``, ``write``).
@@ -16,7 +16,7 @@ from .claims import Claim, check_claims
 from .comparison import run_comparison
 from .document import dumps, metrics_document, reproducible_part
 from .figures import HEADLINE, FigureInfo, write_figures
-from .plan import PAPER_MODELS, ClearanceStudy, Comparison, WorkPrecision
+from .spec import PAPER_MODELS, ClearanceStudy, Comparison, WorkPrecision
 from .results import ComparisonResult, PairResult, WorkPrecisionPoint
 from .tables import discrepancy_table, equation_corrections, summary_text
 from .write import ReportFiles, write_report

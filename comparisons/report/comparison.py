@@ -17,7 +17,8 @@ from ..run import registry
 from ..run.provenance import machine_info, source_state
 from ..run.runner import Events, Outcome, run_jobs
 from ..units import load_case, load_tolerances
-from .plan import PAPER_MODELS, Comparison, Plan, _one_line, plan_runs
+from .plan import Plan, _one_line, plan_runs
+from .spec import PAPER_MODELS, Comparison
 from .results import ComparisonResult, PairResult, WorkPrecisionPoint, case_key
 
 

@@ -4,16 +4,14 @@ the `ComparisonResult` a report is written from."""
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 from analytic.case import Case
 from analytic.trajectory import Trajectory
 
 from .. import metrics
 from ..run.runner import Outcome
-
-if TYPE_CHECKING:
-    from .plan import Comparison
+from .spec import Comparison
 
 
 @dataclass
