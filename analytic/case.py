@@ -80,7 +80,6 @@ PAPER_SI: Mapping[str, float] = MappingProxyType(
 _POSITIVE = (
     "journal_radius",
     "bearing_radius",
-    "arm_length",
     "weight",
     "gravity",
     "centroidal_inertia",
@@ -89,7 +88,8 @@ _POSITIVE = (
     "bearing_width",
     "lubricant_viscosity",
 )
-_NON_NEGATIVE = ("mu_kinetic", "mu_static", "eps_roll", "eps_slip", "viscous_coefficient")
+#: arm_length may be zero: a balanced rotor (the mass centre on the journal axis, the spin-down case)
+_NON_NEGATIVE = ("arm_length", "mu_kinetic", "mu_static", "eps_roll", "eps_slip", "viscous_coefficient")
 
 
 @dataclass(frozen=True)

@@ -26,7 +26,7 @@ CASE_FILE_EDITS = [
     ('bearing_radius = "1.002 in"', 'bearing_radius = "0.9 in"', "must exceed journal_radius"),  # R <= r
     ('bearing_radius = "1.002 in"', 'bearing_radius = "1 in"', "must exceed journal_radius"),    # R == r
     ('journal_radius = "1 in"', 'journal_radius = "-1 in"', "journal_radius:"),                  # negative size
-    ('arm_length = "20 in"', 'arm_length = "0 in"', "arm_length:"),                              # zero size
+    ('arm_length = "20 in"', 'arm_length = "-1 in"', "arm_length:"),                             # negative size (0: a balanced rotor)
     ('weight = "10 lbf"', 'weight = "-10 lbf"', "weight:"),                                      # negative weight
     ('weight = "10 lbf"', 'weight = "10 kg"', "weight:"),                                        # mass for a force
     ('centroidal_inertia = "1 lbf*in*s**2"', 'centroidal_inertia = "0 lbf*in*s**2"', "centroidal_inertia:"),

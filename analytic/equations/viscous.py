@@ -10,6 +10,10 @@ group eta w d q'/N with units), w the bearing width, d = 2 r the journal diamete
 and |q'|^k (a power of a negative rate is not real).  At k = 1 Eq. 15 is Eq. 17 with
 c = eta w d r R/(R-r); the paper case's lubricant is chosen so that this c is the
 paper's c = 0.5 lbf in s.  A bearing load N <= 0 (Eq. 16) ends the run.
+
+A balanced rotor (L = 0) has no arm: Eq. 16's N = R . b1 would be the load along a body-fixed
+direction that turns with the rotor (m g cos q, negative half of every turn), so there N is the
+whole load |R| = m g (Eq. 13 with L = 0), the same for any q.
 """
 
 from __future__ import annotations
@@ -36,9 +40,17 @@ def equivalent_linear_coefficient(case: Case) -> float:
 
 
 @njit(cache=True)
+def bearing_load(q, qd, p):
+    """N of Eq. 16, m (L q'^2 + g cos q); m g (= |R|) for a balanced rotor (L = 0), N."""
+    if p[3] == 0.0:
+        return p[2] * p[4]
+    return p[2] * (p[3] * qd * qd + p[4] * np.cos(q))
+
+
+@njit(cache=True)
 def power_law_torque(q, qd, p):
     """Friction torque of Eq. 15 (with N of Eq. 16), N m."""
-    N = p[2] * (p[3] * qd * qd + p[4] * np.cos(q))
+    N = bearing_load(q, qd, p)
     if qd == 0.0 or N <= 0.0:  # N <= 0 only inside a trial step past the contact-loss event
         return 0.0
     return p[5] * abs(qd) ** p[6] * N ** (1.0 - p[6]) * np.sign(qd)
@@ -63,10 +75,12 @@ def rhs_linear(t, y, p, dy):
 @njit(cache=True)
 def events(t, y, p, g):
     g[0] = y[1]
-    g[1] = p[2] * (p[3] * y[1] * y[1] + p[4] * np.cos(y[0]))
+    g[1] = bearing_load(y[0], y[1], p)
 
 
 def _load(y, p):
+    if p[3] == 0.0:
+        return np.full(y.shape[0], p[2] * p[4])
     return p[2] * (p[3] * y[:, 1] ** 2 + p[4] * np.cos(y[:, 0]))
 
 

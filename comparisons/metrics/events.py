@@ -67,12 +67,16 @@ class EventMatch:
 
 
 
-def swing_ends(t: np.ndarray, q2: np.ndarray, q2dot: np.ndarray, min_separation: float = 0.0) -> SwingEnds:
+def swing_ends(t: np.ndarray, q2: np.ndarray, q2dot: np.ndarray, min_separation: float = 0.0,
+               min_amplitude: float = 0.0) -> SwingEnds:
     """Zero crossings of q2' located by linear interpolation; q2 there by cubic Hermite.
 
     A start at rest (q2'(t0) = 0) is swing end 0.  Crossings less than `min_separation`
     after the last kept one are chatter of the same swing end: the one with the largest
-    |q2| is kept.
+    |q2| is kept.  Then a swing end whose half swing (the change of q2 from the previous kept
+    swing end) is below `min_amplitude` is dropped: once the contact holds, the pendulum rocks
+    in rolling (a conservative oscillation that never ends), and those rocks are not swings
+    (`comparisons.metrics.oscillation.rolling_rock_bound`).
     """
     t, q2, v = (np.asarray(a, dtype=float) for a in (t, q2, q2dot))
     if t.size < 2:
@@ -96,6 +100,13 @@ def swing_ends(t: np.ndarray, q2: np.ndarray, q2dot: np.ndarray, min_separation:
             continue
         kt.append(a)
         kq.append(b)
+    if min_amplitude > 0 and kt:
+        at, aq = [kt[0]], [kq[0]]
+        for a, b in zip(kt[1:], kq[1:]):
+            if abs(b - aq[-1]) >= min_amplitude:
+                at.append(a)
+                aq.append(b)
+        kt, kq = at, aq
     return SwingEnds(np.asarray(kt), np.asarray(kq))
 
 

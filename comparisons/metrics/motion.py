@@ -3,7 +3,6 @@ rolling and chatter frequency (the sweep's table and the paper's closing claim).
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 import numpy as np
@@ -11,15 +10,16 @@ import numpy as np
 from analytic.case import Case
 from analytic.trajectory import Trajectory
 
-from .events import phase_runs, rolling_time_near, swing_ends
+from .events import phase_runs, rolling_time_near
 from .grids import sampling_step
-from .oscillation import contact_mode_frequency, fast_part, mean_frequency, pendulum_frequency
+from .oscillation import contact_mode_frequency, fast_part, mean_frequency
+from .signals import pendulum_swing_ends
 
 
 def motion_summary(case: Case, tr: Trajectory) -> dict[str, Any]:
     """Final amplitude, mean loss per half swing, swing ends, rolling phases and time (total and
     per swing end, the release excluded) and q1's mean frequency while sliding."""
-    ends = swing_ends(tr.t, tr.q2, tr.q2dot, min_separation=0.25 * math.pi / pendulum_frequency(case))
+    ends = pendulum_swing_ends(case, tr.t, tr.q2, tr.q2dot, window_share=0.5)
     amp = np.abs(ends.q2)
     runs = phase_runs(tr.t, tr.phase, "rolling")
     per_end = rolling_time_near(ends.t[1:], runs) if len(ends) > 1 else np.zeros(0)

@@ -17,6 +17,47 @@ def pendulum_frequency(case: Case) -> float:
     return math.sqrt(case.mass * case.gravity * case.arm_length / case.pivot_inertia)
 
 
+def has_swing(case: Case) -> bool:
+    """False for a balanced rotor (L = 0): no restoring torque, so no swing, no swing ends and no
+    pendulum period; the spin-down metrics (`comparisons.metrics.spin_down`) take their place."""
+    return case.arm_length > 0
+
+
+def swing_merge_window(case: Case) -> float:
+    """A quarter of the small-oscillation period, s: q2' zero crossings closer than this are chatter of
+    one swing end.  Infinite for a balanced rotor (L = 0), which has no swing."""
+    w0 = pendulum_frequency(case)
+    return 0.5 * math.pi / w0 if w0 > 0 else math.inf
+
+
+def rolling_rock_gain(case: Case) -> float:
+    """G = d(F/N)/d(q2) in rolling near rest (per rad): at a turning point (q2' = 0) of a rolling rock
+    about an equilibrium, F/N = tan q1e - G (q2 - q2e), with q1 - q1e = -(r / (R - r)) (q2 - q2e), from
+    Eqs. 4, 6 and 8 linearized at the bottom:
+    G = r / (R - r) + (L - r) m (r^2 / (R - r) + L) / (m (L - r)^2 + J)  (524.7 in the paper case)."""
+    m, c, r, L, J = case.mass, case.clearance, case.journal_radius, case.arm_length, case.centroidal_inertia
+    return r / c + (L - r) * m * (r * r / c + L) / (m * (L - r) ** 2 + J)
+
+
+def rolling_rock_bound(case: Case) -> float:
+    """The largest peak-to-peak q2 of a pure rolling rock, rad: both turning points keep
+    |F|/N <= mu_s, so 2 A G <= mu_s + mu_s: 2 mu_s / G (0.0328 deg in the paper case).  A half swing
+    smaller than this may be a rock of a contact that is held; a larger one slid.
+
+    >>> from analytic.case import PAPER_SI
+    >>> round(math.degrees(rolling_rock_bound(Case(**PAPER_SI))), 4)
+    0.0328
+    """
+    return 2.0 * case.mu_static / rolling_rock_gain(case)
+
+
+def rolling_period(case: Case) -> float:
+    """Period of the rolling rock about the bottom (Eq. 6 linearized), s:
+    2 pi / sqrt(m g (L + r^2/(R-r)) / (J + m (L - r)^2))  (0.280 s in the paper case, 0.090 s at L = 0)."""
+    m, c, r, L, J, g = case.mass, case.clearance, case.journal_radius, case.arm_length, case.centroidal_inertia, case.gravity
+    return 2 * math.pi / math.sqrt(m * g * (L + r * r / c) / (J + m * (L - r) ** 2))
+
+
 def contact_mode_frequency(case: Case) -> float:
     """Frequency of the contact-angle (q1) oscillation while sliding, Hz.
 

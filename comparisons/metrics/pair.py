@@ -15,7 +15,7 @@ from analytic.trajectory import Trajectory, json_ready
 from .catalogue import CATALOGUE, DEG, SWING_AMPLITUDE_TOLERANCE_DEG, Metric, Tolerance
 from .events import match_events, match_in_order, phase_runs, rolling_time_near, tube
 from .grids import common_grid, on_grid
-from .oscillation import contact_mode_frequency, pendulum_frequency
+from .oscillation import contact_mode_frequency, swing_merge_window
 from .signals import MIN_PHASE_SAMPLES, Signals, signals
 from .tolerances import derive_tolerances
 
@@ -103,8 +103,7 @@ def _q2_metrics(sr: Signals, sx: Signals, tol: Mapping[str, Tolerance]) -> list[
 def _swing_end_metrics(case: Case, sr: Signals, sx: Signals, tol: Mapping[str, Tolerance]) -> list[Metric]:
     """The swing ends matched in order: their count, amplitudes, times and the amplitude lost per half swing."""
     out: list[Metric] = []
-    quarter = 0.5 * math.pi / pendulum_frequency(case)
-    n = match_in_order(sr.ends, sx.ends, quarter)
+    n = match_in_order(sr.ends, sx.ends, swing_merge_window(case))
     ar, ax = np.abs(sr.ends.q2[:n]), np.abs(sx.ends.q2[:n])
     tr_, tx_ = sr.ends.t[:n], sx.ends.t[:n]
     per_swing = [{"k": k, "t_ref": float(tr_[k]), "t": float(tx_[k]), "amplitude_ref_deg": float(ar[k] * DEG),

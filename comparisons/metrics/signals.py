@@ -13,7 +13,8 @@ from analytic.equations.coulomb import mechanical_energy
 from analytic.trajectory import Trajectory
 
 from .events import SwingEnds, phase_runs, swing_ends
-from .oscillation import SLOW_CUTOFF_DIVISOR, contact_mode_frequency, fast_part, mean_frequency, pendulum_frequency, slow_part
+from .oscillation import (SLOW_CUTOFF_DIVISOR, contact_mode_frequency, fast_part, has_swing, mean_frequency,
+                          pendulum_frequency, rolling_rock_bound, slow_part, swing_merge_window)
 
 
 @dataclass(frozen=True)
@@ -42,6 +43,16 @@ class Signals:
 MIN_PHASE_SAMPLES = 3
 
 
+def pendulum_swing_ends(case: Case, t: np.ndarray, q2: np.ndarray, q2dot: np.ndarray, window_share: float = 1.0) -> SwingEnds:
+    """The swing ends of a pendulum on `case`: q2' crossings within `window_share` x `swing_merge_window`
+    merged, the rolling rocks of a held contact dropped (`rolling_rock_bound`); none for a balanced rotor
+    (L = 0), whose q2' crosses zero only once it has stopped and rocks."""
+    if not has_swing(case):
+        return SwingEnds(np.zeros(0), np.zeros(0))
+    return swing_ends(t, q2, q2dot, min_separation=window_share * swing_merge_window(case),
+                      min_amplitude=rolling_rock_bound(case))
+
+
 def touch_windows(case: Case, t: np.ndarray, slip: np.ndarray, phase: np.ndarray, ends: SwingEnds, dt: float) -> np.ndarray:
     """How long before the slow slip's zero the fast oscillation can first touch zero slip, per swing end, s.
 
@@ -50,6 +61,8 @@ def touch_windows(case: Case, t: np.ndarray, slip: np.ndarray, phase: np.ndarray
     mode (peak amplitude a of the fast part there); zero slip, the start of rolling, can
     first be reached anywhere up to a / |s'| before the ramp's own zero.
     """
+    if len(ends) < 2 or not has_swing(case):
+        return np.zeros(0)
     f1 = contact_mode_frequency(case)
     T0 = 2 * math.pi / pendulum_frequency(case)
     fast, slow = fast_part(slip, dt, f1), slow_part(slip, dt, f1)
@@ -87,8 +100,7 @@ def signals(case: Case, tr: Trajectory, event_tol: float) -> Signals:
     (already on a uniform grid)."""
     dt = float(tr.t[1] - tr.t[0]) if len(tr) > 1 else 1.0
     f1 = contact_mode_frequency(case)
-    quarter = 0.5 * math.pi / pendulum_frequency(case)
-    ends = swing_ends(tr.t, tr.q2, tr.q2dot, min_separation=quarter)
+    ends = pendulum_swing_ends(case, tr.t, tr.q2, tr.q2dot)
     has_q1 = bool(np.all(np.isfinite(tr.q1)))
     q1_fast = fast_part(tr.q1, dt, f1) if has_q1 else None
     period = max(1, int(round(1 / (f1 * dt))))

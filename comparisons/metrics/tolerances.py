@@ -12,8 +12,9 @@ from analytic.case import Case
 
 from .catalogue import (CATALOGUE, DEG, FAST_AMPLITUDE_TOLERANCE_PERCENT, FREQUENCY_TOLERANCE_PERCENT,
                         SWING_AMPLITUDE_TOLERANCE_DEG, Tolerance)
-from .oscillation import contact_mode_frequency, pendulum_frequency
+from .oscillation import contact_mode_frequency, has_swing, pendulum_frequency
 from .signals import Signals
+from .spin_down import spin_down_closed_form
 
 
 def derive_tolerances(case: Case, ref: Signals, kind: str = "engine",
@@ -34,6 +35,8 @@ def derive_tolerances(case: Case, ref: Signals, kind: str = "engine",
                                      "declare [tolerances.<model>] in the case file to check it") for name in CATALOGUE}
         out.update({k: Tolerance(v, "from the case file", "case file") for k, v in overrides.items()})
         return out
+    if not has_swing(case):
+        return _spin_down_tolerances(case, ref, overrides)
     dA = overrides.get("swing_amplitude_error", SWING_AMPLITUDE_TOLERANCE_DEG) / DEG  # rad
     w0 = pendulum_frequency(case)
     T0 = 2 * math.pi / w0
@@ -116,3 +119,38 @@ def derive_tolerances(case: Case, ref: Signals, kind: str = "engine",
         out[k] = Tolerance(v, "from the case file", src[k])
     return out
 
+
+
+def _spin_down_tolerances(case: Case, ref: Signals, overrides: Mapping[str, float]) -> dict[str, Tolerance]:
+    """A balanced rotor (L = 0): no swing, so the swing-end tolerances do not apply (None); the
+    others follow from the stop-time tolerance dt_stop of `spin_down_closed_form` (the end game)."""
+    sd = spin_down_closed_form(case)
+    dt_stop = sd["end_game_s"]
+    rel = dt_stop / sd["stop_time_s"] if sd["stop_time_s"] else 0.0
+    m, g, J, w0 = case.mass, case.gravity, case.centroidal_inertia, abs(case.q2dot_initial)
+    none = "balanced rotor (L = 0): no swing, no swing ends; see the spin-down metrics"
+    d: dict[str, tuple[float | None, str]] = {name: (None, none) for name in CATALOGUE}
+    q1_fast_rms = float(np.sqrt(np.mean(ref.q1_fast**2))) if ref.has_q1 else 0.0
+    d.update({
+        "q1_rms_difference": (math.sqrt(2) * q1_fast_rms * DEG, "sqrt(2) x RMS of the reference's fast part: two equal "
+                              "oscillations of unrelated phase (the chatter about the friction angle)"),
+        "q1_sliding_frequency_error": (FREQUENCY_TOLERANCE_PERCENT, "as for a swinging pendulum (contact geometry within 1 % of the clearance)"),
+        "rolling_start_time_error": (dt_stop, (
+            f"the end game dt_stop = ((R-r) max|q1'| + eps1) / (r alpha_c) = {1e3 * dt_stop:.3g} ms: the rolling phases all "
+            "fall between the first touch of zero slip and the stop, at times set by the chatter's phase")),
+        "rolling_phase_count_difference": (0.0, "one rolling spell: the end game's phases, closer than dt_stop, merge into one"),
+        "rolling_start_unmatched": (0.0, "the merged rolling spell matched within dt_stop"),
+        "rolling_time_total_error": (dt_stop, "dt_stop: the contact rolls from the stop to the end, so a stop moved within the "
+                                     "end game moves the total by as much"),
+        "q1_fast_amplitude_error": (FAST_AMPLITUDE_TOLERANCE_PERCENT, "as for a swinging pendulum (the chatter survives)"),
+        "normal_force_range_error": (m * g * rel, (
+            f"m g dt_stop / t_stop: the mean load sets the deceleration, and a mean-load error of that share moves the stop "
+            f"by the end game dt_stop = {1e3 * dt_stop:.3g} ms")),
+        "energy_dissipated_error": (J * w0 * w0 * rel / 4.0, (
+            "J w0^2 dt_stop / (4 t_stop): a deceleration error of dt_stop / t_stop changes D(t) = J (w0^2 - w(t)^2) / 2 "
+            "by at most J w0 alpha dt_stop / 4 (at t_stop / 2)")),
+    })
+    out = {name: Tolerance(v, why) for name, (v, why) in d.items()}
+    for k, v in overrides.items():
+        out[k] = Tolerance(v, "from the case file", "case file")
+    return out

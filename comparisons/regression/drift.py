@@ -140,7 +140,7 @@ def raw_changes(base: Mapping[str, Any], base_curves: Curves, new: Mapping[str, 
     """The size of every compared quantity's change from `base` to `new` (no tolerances): what
     `derive_drift_tolerances` multiplies, and what `compare_records` checks."""
     case = Case.from_dict(base["aligned_case"])
-    quarter = 0.5 * math.pi / metrics.pendulum_frequency(case)
+    quarter = metrics.swing_merge_window(case)
     out: dict[str, float | None] = {}
     t, bq2, nq2 = _common_curves(base_curves, new_curves)
     out["q2_curve"] = float(np.max(envelope_excess(t, bq2.q2, nq2.q2, half_t))) * DEG
@@ -259,7 +259,7 @@ def derive_drift_tolerances(base: Mapping[str, Any], base_curves: Curves, half: 
     dt = float(base["settings"].get("dt", float("nan")))
     dt_half = float(half["settings"].get("dt", float("nan")))
     case = Case.from_dict(base["aligned_case"])
-    quarter = 0.5 * math.pi / metrics.pendulum_frequency(case)
+    quarter = metrics.swing_merge_window(case)
     bt, _, nt, _ = _match_ends(base, half, quarter)
     time_change = float(np.max(np.abs(nt - bt))) if bt.size else None
     out = {"curve_time": _clip("curve_time", time_change, base, dt, dt_half)}
@@ -275,7 +275,7 @@ def compare_records(base: Mapping[str, Any], base_curves: Curves, new: Mapping[s
     engine = str(new.get("engine", base.get("engine", "?")))
     half_t = float(tols["curve_time"]["value"])
     case = Case.from_dict(base["aligned_case"])
-    quarter = 0.5 * math.pi / metrics.pendulum_frequency(case)
+    quarter = metrics.swing_merge_window(case)
     rows: list[DriftRow] = []
 
     # times cannot be resolved finer than the coarser of the two samplings (a changed step may sample coarser)

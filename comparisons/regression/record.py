@@ -44,8 +44,7 @@ def engine_record(name: str, case: Case, aligned: Case, tr: Trajectory, ref: Tra
     pc = metrics.compare_pair(aligned, ref, tr, kind="engine")
     tol = pc.tolerances
     event_tol = float(tol["rolling_start_time_error"].value)
-    quarter = 0.5 * math.pi / metrics.pendulum_frequency(aligned)
-    ends = metrics.swing_ends(tr.t, tr.q2, tr.q2dot, min_separation=quarter)
+    ends = metrics.pendulum_swing_ends(aligned, tr.t, tr.q2, tr.q2dot)
     merged = metrics.phase_runs(tr.t, tr.phase, "rolling", merge_gap=event_tol, min_samples=metrics.MIN_PHASE_SAMPLES)
     curves = Curves.from_trajectory(tr, aligned)
     changes = {k: [a, b] for k, (a, b) in case.changes_to(aligned).items()}

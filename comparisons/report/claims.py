@@ -131,6 +131,10 @@ class _Context:
 def check_claims(result: Any) -> list[Claim]:
     """Every claim, from a `ComparisonResult` (the paper's models on the case, the clearance study)."""
     case: Case = result.case
+    if not metrics.has_swing(case):  # a balanced rotor (L = 0): no swing, no pendulum frequency
+        return [Claim("balanced-rotor", "(the paper's claims are about a swinging pendulum)", "-",
+                      "none: with L = 0 the rotor spins down and does not swing; see the spin-down metrics",
+                      finding="not applicable to a balanced rotor (arm_length = 0)")]
     ev = _event_tol(case)
     runs: Mapping[str, Trajectory] = result.paper_models
     plot_range = 2 * abs(case.q2_initial) * DEG

@@ -52,7 +52,7 @@ BAD = [
     ({"bearing_radius": "1 in"}, "bearing_radius", "must exceed"),
     ({"weight": "-10 lbf"}, "weight", "positive"),
     ({"centroidal_inertia": "0 lbf*in*s**2"}, "centroidal_inertia", "positive"),
-    ({"arm_length": "0 in"}, "arm_length", "positive"),
+    ({"arm_length": "-1 in"}, "arm_length", "must not be negative"),  # 0 is a balanced rotor (spin-down)
     ({"mu_static": 0.1}, "mu_static", "mu_kinetic"),
     ({"eps_slip": "0.001 in/s"}, "eps_slip", "eps_roll"),
     ({"bearing_radius": "1.002 s"}, "bearing_radius", "dimension"),
