@@ -2,7 +2,10 @@
 
 Channels are sampled arrays over time ``t`` (s); angles in rad, rates in rad/s,
 ``normal_force`` in N and ``slip`` (the contact-point slip speed
-(R - r) q1' + r q2', Eq. 5) in m/s.  ``phase`` labels each sample ``sliding``,
+(R - r) q1' + r q2', Eq. 5) in m/s; ``contact_fraction`` is the share (0 to 1) of the engine's
+steps within each sample that had contact (1 for the reference, whose contact never opens while it
+runs: the run stops when N reaches zero), so that a contact that bounces within a sample stays
+visible.  ``phase`` labels each sample ``sliding``,
 ``rolling`` or ``transition`` (Eqs. 2-3, 6 and 9).  For the one-angle models
 (Eqs. 11-17) ``q2`` is the pendulum angle q, ``q1`` is NaN and ``phase`` is
 ``rolling`` where the journal is stuck and ``sliding`` where it turns.
@@ -36,14 +39,17 @@ import numpy as np
 from .errors import BearingError, CaseError
 
 PHASES = ("sliding", "rolling", "transition")
-CHANNELS = ("q1", "q2", "q1dot", "q2dot", "normal_force", "slip", "friction_torque", "friction_work")
+CHANNELS = ("q1", "q2", "q1dot", "q2dot", "normal_force", "slip", "friction_torque", "friction_work", "contact_fraction")
 UNITS = {"t": "s", "q1": "rad", "q2": "rad", "q1dot": "rad/s", "q2dot": "rad/s", "normal_force": "N", "slip": "m/s",
-         "friction_torque": "N*m", "friction_work": "J"}
-_OPTIONAL = ("friction_torque", "friction_work")
+         "friction_torque": "N*m", "friction_work": "J", "contact_fraction": "1"}
+#: Channels a result may leave out (NaN: not recorded).
+_OPTIONAL = ("friction_torque", "friction_work", "contact_fraction")
 #: meta entries that differ between identical runs (kept in memory, not written to files,
 #: so that the same run twice gives byte-identical files)
 VOLATILE_META = ("wall_time",)
 _HEADER = ",".join(("t", *CHANNELS, "phase"))
+#: Files written before the contact_fraction channel existed are read with it NaN.
+_HEADER_WITHOUT_CONTACT = ",".join(("t", *CHANNELS[:-1], "phase"))
 _HERMITE = {"q1": "q1dot", "q2": "q2dot"}  # positions interpolated with their rates
 
 
@@ -66,6 +72,7 @@ class Trajectory:
     meta: dict[str, Any] = field(default_factory=dict)
     friction_torque: np.ndarray | None = None
     friction_work: np.ndarray | None = None
+    contact_fraction: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         n = np.shape(self.t)[0] if np.ndim(self.t) == 1 else -1
@@ -195,12 +202,13 @@ class Trajectory:
         except UnicodeDecodeError:
             raise TrajectoryFormatError(f"{where}: not a text file, so not a bearing-crosscheck trajectory CSV") from None
         lines = text.splitlines()
-        if len(lines) < 2 or not lines[0].startswith("# meta: ") or lines[1] != _HEADER:
+        if len(lines) < 2 or not lines[0].startswith("# meta: ") or lines[1] not in (_HEADER, _HEADER_WITHOUT_CONTACT):
             raise TrajectoryFormatError(f"{where}: not a bearing-crosscheck trajectory CSV (meta line and header expected)")
+        channels = CHANNELS if lines[1] == _HEADER else CHANNELS[:-1]
         try:
             meta = json.loads(lines[0][len("# meta: "):])
             rows = [ln for ln in lines[2:] if ln]
-            width = len(CHANNELS) + 2
+            width = len(channels) + 2
             if any(ln.count(",") != width - 1 for ln in rows):
                 raise ValueError("row with a wrong number of columns")
             num = np.loadtxt(rows, delimiter=",", usecols=range(width - 1), ndmin=2).reshape(-1, width - 1)
@@ -209,7 +217,7 @@ class Trajectory:
         expected = meta.get("n_samples")
         if expected is not None and expected != len(rows):
             raise TrajectoryFormatError(f"{where}: truncated: {len(rows)} rows, meta says n_samples={expected}")
-        cols = dict(zip(("t", *CHANNELS), num.T))
+        cols = dict(zip(("t", *channels), num.T))
         try:
             return cls(**cols, phase=np.array([r.rsplit(",", 1)[1] for r in rows]), meta=meta)
         except (ValueError, CaseError) as exc:  # the type's own checks: grid, phase labels

@@ -26,9 +26,13 @@ A stepping engine subclasses :class:`StepEngine` and implements, in order:
    ``samples * per_sample`` steps of ``dt`` and append, after every ``per_sample`` steps, one
    record (a fixed number of floats, the engine's raw state) to ``out``, an ``array("d")``;
 5. ``_outputs(records, t)``: the ``(n, width)`` records at the times ``t`` turned, with numpy,
-   into ``(q1, q2, q1dot, q2dot, normal_force, slip, sticking)`` in SI, q1 being the direction
-   of the journal centre seen from the bearing centre, measured like q2 from the downward
-   vertical; raise `SimulationError` at the first record that is not physical.
+   into ``(q1, q2, q1dot, q2dot, normal_force, slip, sticking, contact_fraction)`` in SI, q1
+   being the direction of the journal centre seen from the bearing centre, measured like q2 from
+   the downward vertical; ``normal_force`` the contact's normal impulse over the sample interval
+   divided by it (the honest average, not the last step's); ``sticking`` True where the engine's
+   own test says the contact holds; ``contact_fraction`` the share of the sample's steps that had
+   contact (so that a contact that bounces within a sample stays visible); raise
+   `SimulationError` at the first record that is not physical.
 
 Only the stepping runs per step in Python; everything derived from the state is computed a
 chunk of samples at a time (1 % of the run), which also sets how often progress is reported
@@ -197,10 +201,10 @@ class StepEngine:
             if progress is not None:
                 progress(float(grid[stop - 1]), float(t_end))
         wall = time.perf_counter() - wall0
-        *columns, sticking = (np.concatenate(c) for c in zip(*chunks))
+        *columns, sticking, contact = (np.concatenate(c) for c in zip(*chunks))
         phase = np.where(sticking, "rolling", "sliding")
         return Trajectory(
-            grid, *columns, phase,
+            grid, *columns, phase, contact_fraction=contact,
             meta=engine_meta(self, case, settings, wall, t_end, sample_dt, phase, grid),
         )
 

@@ -248,11 +248,24 @@ def _sampled(name: str, case: Case, mbs: Any, ids: dict[str, Any], record: Recor
     work = np.concatenate([[0.0], np.cumsum(0.5 * (power[1:] + power[:-1]) * np.diff(t_steps))])
     out = Trajectory(t_steps, *channels, np.full(t_steps.size, "sliding"),  # one segment: interpolate throughout
                      friction_torque=case.journal_radius * friction, friction_work=work).resample(grid)
+    out = replace(out, contact_fraction=_contact_fraction(t_steps, channels[4] > 0.0, grid))
     if record is None:
         stick = np.abs(out.slip) < zone
     else:  # the mode of the nearest step end
         stick = np.array(record["stick"], dtype=bool)[np.clip(np.searchsorted(t_steps, grid - 0.5 * dt), 0, t_steps.size - 1)]
     return replace(out, phase=np.where(stick, "rolling", "sliding"))
+
+
+def _contact_fraction(t_steps: np.ndarray, contact: np.ndarray, grid: np.ndarray) -> np.ndarray:
+    """Per sample, the share of the steps that ended in it (after the previous sample) with the contact
+    closed (N > 0); a sample no step ended in takes the step that spans it."""
+    ends = np.searchsorted(t_steps, grid + 1e-9 * (grid[1] - grid[0] if grid.size > 1 else 1.0), side="right")
+    starts = np.concatenate([[0], ends[:-1]])
+    counts = np.concatenate([[0], np.cumsum(contact.astype(float))])
+    spans = np.maximum(ends - starts, 0)
+    fraction = np.divide(counts[ends] - counts[starts], spans, out=np.zeros(grid.size), where=spans > 0)
+    inside = np.clip(ends, 0, contact.size - 1)
+    return np.where(spans > 0, fraction, contact[inside].astype(float))
 
 
 def _solve(name: str, mbs: Any, settings: Mapping[str, Any], t_end: float, steps: int) -> None:

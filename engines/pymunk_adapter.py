@@ -274,7 +274,8 @@ class _JournalInBore(StepEngine):
         if depth.size:
             self._depth[0], self._depth[1] = min(self._depth[0], depth.min()), max(self._depth[1], depth.max())
         self._no_contact += int(np.sum(normal < 1e-9 * case.weight))  # the round-off of m dv / dt
-        return np.arctan2(x, -y), a, q1dot, w, normal, slip, np.abs(slip) < self._stick_speed
+        contact = (normal >= 1e-9 * case.weight).astype(float)
+        return np.arctan2(x, -y), a, q1dot, w, normal, slip, np.abs(slip) < self._stick_speed, contact
 
 
 def _body_values(body) -> tuple[float, float, float, float, float, float]:

@@ -87,7 +87,7 @@ def simulate(
         extra={"projection_energy_loss": run.projection_loss, "n_samples": int(t_s.size)},
     )
     return Trajectory(t_s, y_s[:, 0], y_s[:, 1], y_s[:, 2], y_s[:, 3], N, slip, phase, meta,
-                      friction_torque=torque, friction_work=y_s[:, 4])
+                      friction_torque=torque, friction_work=y_s[:, 4], contact_fraction=np.ones(t_s.size))
 
 
 class _HybridRun:

@@ -68,7 +68,7 @@ def run(
         events=seg.log, status=status, message=message, extra={"n_samples": int(t_s.size)},
     )
     return Trajectory(t_s, nan, y_s[:, 0], nan, y_s[:, 1], normal, case.journal_radius * y_s[:, 1], phase, meta,
-                      friction_torque=torque, friction_work=y_s[:, -1])
+                      friction_torque=torque, friction_work=y_s[:, -1], contact_fraction=np.ones(t_s.size))
 
 
 class _Segments:

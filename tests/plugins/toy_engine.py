@@ -47,4 +47,4 @@ class ToyPin(StepEngine):
         c = self._case
         q, w = records[:, 0], records[:, 1]
         nan = np.full(q.size, np.nan)
-        return nan, q, nan, w, np.full(q.size, c.weight), c.journal_radius * w, w == 0.0
+        return nan, q, nan, w, np.full(q.size, c.weight), c.journal_radius * w, w == 0.0, np.ones(q.size)
