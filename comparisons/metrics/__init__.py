@@ -22,19 +22,19 @@ from .events import (EventMatch, SwingEnds, TubeResult, match_events, match_in_o
                      swing_ends, tube)
 from .grids import common_grid, on_grid, sampling_step
 from .motion import motion_summary
-from .oscillation import (SLOW_CUTOFF_DIVISOR, contact_mode_frequency, dominant_frequency, fast_part, has_swing,
-                          mean_frequency, pendulum_frequency, rolling_period, rolling_rock_bound, rolling_rock_gain,
+from .oscillation import (HIGH_CUTOFF_FACTOR, SLOW_CUTOFF_DIVISOR, contact_mode_frequency, dominant_frequency,
+                          fast_part, has_swing, high_part, low_pass, mean_frequency, pendulum_frequency, rolling_period, rolling_rock_bound, rolling_rock_gain,
                           slow_part, swing_merge_window)
 from .pair import PairComparison, compare_pair, pair_metrics, summary
 from .rest import rest_state
 from .spin_down import first_stop, spin_down, spin_down_closed_form
-from .signals import MIN_PHASE_SAMPLES, Signals, dissipated_energy, pendulum_swing_ends, signals, touch_windows
+from .signals import MIN_PHASE_SAMPLES, Signals, dissipated_energy, inner_samples, pendulum_swing_ends, signals, touch_windows
 from .tolerances import derive_tolerances
 
-__all__ = ["CATALOGUE", "DEG", "EventMatch", "FAST_AMPLITUDE_TOLERANCE_PERCENT", "FREQUENCY_TOLERANCE_PERCENT",
+__all__ = ["CATALOGUE", "DEG", "HIGH_CUTOFF_FACTOR", "EventMatch", "FAST_AMPLITUDE_TOLERANCE_PERCENT", "FREQUENCY_TOLERANCE_PERCENT",
            "MIN_PHASE_SAMPLES", "Metric", "MetricSpec", "PairComparison", "SLOW_CUTOFF_DIVISOR",
            "SWING_AMPLITUDE_TOLERANCE_DEG", "Signals", "SwingEnds", "Tolerance", "TubeResult", "UNITS", "common_grid",
            "compare_pair", "contact_mode_frequency", "derive_tolerances", "dissipated_energy", "dominant_frequency",
-           "fast_part", "first_stop", "has_swing", "match_events", "match_in_order", "mean_frequency", "motion_summary", "on_grid", "pair_metrics",
+           "fast_part", "first_stop", "has_swing", "high_part", "inner_samples", "low_pass", "match_events", "match_in_order", "mean_frequency", "motion_summary", "on_grid", "pair_metrics",
            "pendulum_frequency", "pendulum_swing_ends", "phase_runs", "rest_state", "rolling_period", "rolling_rock_bound", "rolling_rock_gain", "rolling_time_near", "sampling_step", "signals",
            "slow_part", "spin_down", "spin_down_closed_form", "summary", "swing_ends", "swing_merge_window", "touch_windows", "tube"]

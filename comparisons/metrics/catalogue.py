@@ -104,9 +104,23 @@ CATALOGUE: dict[str, MetricSpec] = {s.name: s for s in (
        "rolling-phase start times (merged phases) without a partner within the event-time tolerance, in either "
        "trajectory (one-to-one matching, closest pairs first)"),
     _S("rolling_start_time_error", "s", "contact", "worst |t - t_ref| over matched rolling-phase starts"),
+    _S("contact_lost_share", "%", "contact",
+       "share of the run's steps without contact, 100 (1 - mean of the per-sample fraction of steps in contact): "
+       "the journal leaving the bore's surface, a bounce (the reference's contact never opens)"),
+    _S("creep_median", "m/s", "contact",
+       "median |slip| over the samples the reference labels rolling, where its slip is exactly zero: how fast the "
+       "engine's contact creeps where the exact model sticks"),
+    _S("creep_max", "m/s", "contact", "largest |slip| over the samples the reference labels rolling"),
     _S("normal_force_range_error", "N", "normal force",
        "largest difference of the extremes (max and min) of N's slow part to the reference's, the filter's edge "
        "transients excluded; the raw ranges, dominated by the fast mode and the release transient, in detail"),
+    _S("normal_force_hf_rms_error", "N", "normal force",
+       "RMS of N above 4 f1 (its high part, beyond the chatter's harmonics) minus the reference's, the filter's edge "
+       "transients excluded: a contact force that arrives in impulses (a bounce, polygon corners) or rings at a mode "
+       "of its own"),
+    _S("normal_force_1ms_range_error", "N", "normal force",
+       "largest difference of the extremes of N averaged over 1 ms to the reference's (the filter's edge transients "
+       "excluded)"),
     _S("energy_dissipated_error", "J", "energy",
        "largest |D(t) - D_ref(t)|, D(t) = E(0) - E(t) the mechanical energy dissipated so far (T + V of the "
        "2-DOF pendulum; q1 = 0 for one-angle models)"),

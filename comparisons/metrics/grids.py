@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 from typing import Sequence
 
 import numpy as np
@@ -44,7 +45,18 @@ def common_grid(trajs: Sequence[Trajectory], dt: float | None = None, f_max: flo
 
 
 def on_grid(trajs: Sequence[Trajectory], grid: np.ndarray) -> list[Trajectory]:
-    """Every trajectory resampled on `grid`, within its own phase segments (`Trajectory.resample`);
-    one already sampled on exactly that grid is returned as it is."""
-    return [tr if len(tr) == grid.size and np.array_equal(tr.t, grid) else tr.resample(grid) for tr in trajs]
+    """Every trajectory resampled on `grid`, within its own phase segments (`Trajectory.resample`).
+
+    One already sampled on that grid, to the round-off of the grid's construction (within 1e-6 of a
+    step), keeps its samples (put on the grid's times): resampling it would move every sample next to
+    a phase change into the neighbouring segment, extrapolating it by a whole sample.
+    """
+    step = float(grid[1] - grid[0]) if grid.size > 1 else 0.0
+    out = []
+    for tr in trajs:
+        if len(tr) == grid.size and np.max(np.abs(tr.t - grid)) <= 1e-6 * step:
+            out.append(tr if np.array_equal(tr.t, grid) else replace(tr, t=grid.copy()))
+        else:
+            out.append(tr.resample(grid))
+    return out
 

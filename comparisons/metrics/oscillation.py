@@ -75,19 +75,14 @@ def contact_mode_frequency(case: Case) -> float:
 SLOW_CUTOFF_DIVISOR = 5.0
 
 
-def slow_part(y: np.ndarray, dt: float, frequency: float) -> np.ndarray:
-    """`y` low-passed well below `frequency`: zero-phase, |H|^2 = 1 / (1 + (f / fc)^8), fc = frequency / 5.
+def low_pass(y: np.ndarray, dt: float, fc: float) -> np.ndarray:
+    """`y` low-passed at `fc` (Hz): zero-phase, |H|^2 = 1 / (1 + (f / fc)^8).
 
     Applied in the frequency domain (numpy's FFT: filtfilt's steady-state response of a
-    4th-order Butterworth) after odd reflection of three cut-off periods at each end.
-
-    >>> t = np.arange(0, 1, 1e-4)
-    >>> y = t + 0.1 * np.sin(2 * np.pi * 230 * t)
-    >>> float(np.max(np.abs(slow_part(y, 1e-4, 230.0) - t)[1000:-1000])) < 1e-4
-    True
+    4th-order Butterworth) after odd reflection of three cut-off periods at each end.  A
+    signal too short, a cut-off above Nyquist or a non-finite sample leaves `y` as it is.
     """
     y = np.asarray(y, dtype=float)
-    fc = frequency / SLOW_CUTOFF_DIVISOR
     if y.size < 16 or fc >= 0.5 / dt or not np.all(np.isfinite(y)):
         return y.copy()
     pad = min(y.size - 1, int(math.ceil(3.0 / (fc * dt))))
@@ -98,9 +93,31 @@ def slow_part(y: np.ndarray, dt: float, frequency: float) -> np.ndarray:
     return out[pad : pad + y.size]
 
 
+def slow_part(y: np.ndarray, dt: float, frequency: float) -> np.ndarray:
+    """`y` low-passed well below `frequency` (`low_pass` at fc = frequency / 5).
+
+    >>> t = np.arange(0, 1, 1e-4)
+    >>> y = t + 0.1 * np.sin(2 * np.pi * 230 * t)
+    >>> float(np.max(np.abs(slow_part(y, 1e-4, 230.0) - t)[1000:-1000])) < 1e-4
+    True
+    """
+    return low_pass(y, dt, frequency / SLOW_CUTOFF_DIVISOR)
+
+
 def fast_part(y: np.ndarray, dt: float, frequency: float) -> np.ndarray:
     """`y` minus its `slow_part`."""
     return np.asarray(y, dtype=float) - slow_part(y, dt, frequency)
+
+
+#: N's *high part* lies above HIGH_CUTOFF_FACTOR x f1: beyond the chatter's third harmonic at the
+#: largest load (the mode's frequency follows the load, f ~ f1 sqrt(N / m g), up to ~1.25 f1 in the
+#: paper case), where the reference's N holds almost nothing.
+HIGH_CUTOFF_FACTOR = 4.0
+
+
+def high_part(y: np.ndarray, dt: float, frequency: float) -> np.ndarray:
+    """`y` above HIGH_CUTOFF_FACTOR x `frequency`: `y` minus `low_pass` there."""
+    return np.asarray(y, dtype=float) - low_pass(y, dt, HIGH_CUTOFF_FACTOR * frequency)
 
 
 def _finite_runs(y: np.ndarray, mask: np.ndarray | None, min_length: int, trim: int) -> list[tuple[int, int]]:

@@ -16,7 +16,7 @@ from .catalogue import CATALOGUE, DEG, SWING_AMPLITUDE_TOLERANCE_DEG, Metric, To
 from .events import match_events, match_in_order, phase_runs, rolling_time_near, tube
 from .grids import common_grid, on_grid
 from .oscillation import contact_mode_frequency, swing_merge_window
-from .signals import MIN_PHASE_SAMPLES, Signals, signals
+from .signals import MIN_PHASE_SAMPLES, Signals, inner_samples, signals
 from .tolerances import derive_tolerances
 
 
@@ -80,7 +80,8 @@ def compare_pair(case: Case, ref: Trajectory, test: Trajectory, kind: str = "eng
 def pair_metrics(case: Case, sr: Signals, sx: Signals, tol: Mapping[str, Tolerance], event_tol: float) -> list[Metric]:
     """The metrics of `CATALOGUE` from the two trajectories' signals (`sr` the reference's), in catalogue order."""
     return [*_q2_metrics(sr, sx, tol), *_swing_end_metrics(case, sr, sx, tol), *_q1_metrics(sr, sx, tol),
-            *_contact_metrics(sr, sx, tol, event_tol), *_force_and_energy_metrics(sr, sx, tol)]
+            *_contact_metrics(sr, sx, tol, event_tol), *_contact_state_metrics(case, sr, sx, tol),
+            *_force_and_energy_metrics(case, sr, sx, tol)]
 
 
 def _q2_metrics(sr: Signals, sx: Signals, tol: Mapping[str, Tolerance]) -> list[Metric]:
@@ -174,8 +175,32 @@ def _contact_metrics(sr: Signals, sx: Signals, tol: Mapping[str, Tolerance], eve
     return out
 
 
-def _force_and_energy_metrics(sr: Signals, sx: Signals, tol: Mapping[str, Tolerance]) -> list[Metric]:
-    """The slow part of N's extremes and the mechanical energy dissipated."""
+def _contact_state_metrics(case: Case, sr: Signals, sx: Signals, tol: Mapping[str, Tolerance]) -> list[Metric]:
+    """What q2 hides: steps without contact, and the creep where the reference sticks."""
+    R, X = sr.tr, sx.tr
+    out: list[Metric] = []
+    if sx.contact_lost_share is None:
+        out.append(_metric("contact_lost_share", None, tol, note="the run records no contact fraction"))
+    else:
+        frac = X.contact_fraction
+        free = np.flatnonzero(frac < 1)
+        out.append(_metric("contact_lost_share", 100 * sx.contact_lost_share, tol, {
+            "samples_with_a_free_step": int(free.size), "samples_free": int(np.sum(frac == 0)),
+            "first_free_t": float(X.t[free[0]]) if free.size else None}))
+    rolling = R.phase == "rolling"
+    if rolling.any():
+        s = np.abs(X.slip[rolling])
+        out.append(_metric("creep_median", float(np.median(s)), tol, {"samples": int(rolling.sum())}))
+        out.append(_metric("creep_max", float(np.max(s)), tol, {
+            "at_t": float(R.t[rolling][int(np.argmax(s))]), "share_above_eps_roll_percent": 100 * float(np.mean(s > case.eps_roll))}))
+    else:
+        for name in ("creep_median", "creep_max"):
+            out.append(_metric(name, None, tol, note="the reference never rolls"))
+    return out
+
+
+def _force_and_energy_metrics(case: Case, sr: Signals, sx: Signals, tol: Mapping[str, Tolerance]) -> list[Metric]:
+    """N's slow extremes, its high part and its 1 ms averages, and the mechanical energy dissipated."""
     R, X = sr.tr, sx.tr
     out: list[Metric] = []
     nmax, nmin = float(np.max(sx.n_slow)), float(np.min(sx.n_slow))
@@ -185,11 +210,30 @@ def _force_and_energy_metrics(sr: Signals, sx: Signals, tol: Mapping[str, Tolera
         "slow_range_N": [nmin, nmax], "slow_range_ref_N": [rmin, rmax],
         "raw_range_N": [float(np.min(X.normal_force)), float(np.max(X.normal_force))],
         "raw_range_ref_N": [float(np.min(R.normal_force)), float(np.max(R.normal_force))]}))
+    if sx.n_high_rms is None or sr.n_high_rms is None:
+        out.append(_metric("normal_force_hf_rms_error", None, tol, note="too short for the filter"))
+    else:
+        out.append(_metric("normal_force_hf_rms_error", sx.n_high_rms - sr.n_high_rms, tol,
+                           {"rms_N": sx.n_high_rms, "rms_ref_N": sr.n_high_rms}))
+    out.append(_one_ms_range(case, sr, sx, tol))
     de = sx.dissipated - sr.dissipated
     k = int(np.argmax(np.abs(de)))
     out.append(_metric("energy_dissipated_error", float(de[k]), tol, {
         "at_t": float(R.t[k]), "final_J": float(sx.dissipated[-1]), "final_ref_J": float(sr.dissipated[-1])}))
     return out
+
+
+def _one_ms_range(case: Case, sr: Signals, sx: Signals, tol: Mapping[str, Tolerance]) -> Metric:
+    """The extremes of N averaged over 1 ms against the reference's (filter-edge samples excluded)."""
+    R, X = sr.tr, sx.tr
+    k = max(1, int(round(1e-3 / sr.dt)))
+    kernel = np.ones(k) / k
+    inner = inner_samples(R.t, contact_mode_frequency(case))
+    ax = np.convolve(X.normal_force, kernel, mode="same")[inner]
+    ar = np.convolve(R.normal_force, kernel, mode="same")[inner]
+    dmax, dmin = float(ax.max() - ar.max()), float(ax.min() - ar.min())
+    return _metric("normal_force_1ms_range_error", dmax if abs(dmax) >= abs(dmin) else dmin, tol,
+                   {"range_N": [float(ax.min()), float(ax.max())], "range_ref_N": [float(ar.min()), float(ar.max())]})
 
 
 def _worst(a: np.ndarray) -> float | None:

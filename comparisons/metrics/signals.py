@@ -1,5 +1,6 @@
 """What the metrics need from one trajectory on the common grid (`Signals`): its swing ends,
-rolling phases, q1's fast part and frequency, the slow part of N and the energy dissipated."""
+rolling phases, q1's fast part and frequency, the slow and the high part of N, the share of its
+steps without contact and the energy dissipated."""
 
 from __future__ import annotations
 
@@ -13,7 +14,7 @@ from analytic.equations.coulomb import mechanical_energy
 from analytic.trajectory import Trajectory
 
 from .events import SwingEnds, phase_runs, swing_ends
-from .oscillation import (SLOW_CUTOFF_DIVISOR, contact_mode_frequency, fast_part, has_swing, mean_frequency,
+from .oscillation import (SLOW_CUTOFF_DIVISOR, contact_mode_frequency, fast_part, has_swing, high_part, mean_frequency,
                           pendulum_frequency, rolling_rock_bound, slow_part, swing_merge_window)
 
 
@@ -32,6 +33,8 @@ class Signals:
     dissipated: np.ndarray
     touch_window: np.ndarray  # per swing end after the release: fast slip amplitude / slow slip rate, s
     q1_fast_rms: float | None = None  # RMS of q1's fast part while sliding, rad
+    n_high_rms: float | None = None  # RMS of N's high part (above 4 f1), the filter's edge transients excluded, N
+    contact_lost_share: float | None = None  # share of the steps without contact, 0..1 (None: not recorded)
 
     @property
     def has_q1(self) -> bool:
@@ -88,7 +91,7 @@ def _trimmed(mask: np.ndarray, trim: int) -> np.ndarray:
     return out
 
 
-def _inner(t: np.ndarray, f1: float) -> np.ndarray:
+def inner_samples(t: np.ndarray, f1: float) -> np.ndarray:
     """Samples farther than two periods of the slow cut-off from either end (the filter's edge transients)."""
     edge = 2.0 * SLOW_CUTOFF_DIVISOR / f1
     inner = (t >= t[0] + edge) & (t <= t[-1] - edge)
@@ -113,11 +116,16 @@ def signals(case: Case, tr: Trajectory, event_tol: float) -> Signals:
         freq = mean_frequency(q1_fast, dt, sliding, min_length=20 * period, trim=trim)
         inner = _trimmed(sliding, trim)
         q1_fast_rms = float(np.sqrt(np.mean(q1_fast[inner] ** 2))) if inner.any() else None
-    n_slow = slow_part(tr.normal_force, dt, f1)[_inner(tr.t, f1)]
+    inner_t = inner_samples(tr.t, f1)
+    n_slow = slow_part(tr.normal_force, dt, f1)[inner_t]
+    n_high = high_part(tr.normal_force, dt, f1)[inner_t]
+    contact = tr.contact_fraction
+    lost = float(1.0 - np.mean(contact)) if contact.size and np.all(np.isfinite(contact)) else None
     touch = touch_windows(case, tr.t, tr.slip, tr.phase, ends, dt) if has_q1 else np.zeros(0)
     return Signals(tr, dt, ends, phase_runs(tr.t, tr.phase, "rolling", min_samples=MIN_PHASE_SAMPLES),
                    phase_runs(tr.t, tr.phase, "rolling", merge_gap=event_tol, min_samples=MIN_PHASE_SAMPLES),
-                   q1_fast, freq, n_slow, dissipated_energy(case, tr), touch, q1_fast_rms)
+                   q1_fast, freq, n_slow, dissipated_energy(case, tr), touch, q1_fast_rms,
+                   float(np.sqrt(np.mean(n_high**2))) if n_high.size else None, lost)
 
 
 

@@ -113,6 +113,7 @@ def derive_tolerances(case: Case, ref: Signals, kind: str = "engine",
         "energy_dissipated_error": (m * g * L * math.sin(A0) * dA, (
             "the potential energy of dA at the release angle, m g L sin(A0) dA: the energy an amplitude error at "
             "the tolerance amounts to at the largest swing")),
+        **_contact_tolerances(case, ref, 2 * m * g * share * math.sin(A0) * dA),
     }
     out = {name: Tolerance(v, why) for name, (v, why) in d.items()}
     for k, v in overrides.items():
@@ -149,8 +150,35 @@ def _spin_down_tolerances(case: Case, ref: Signals, overrides: Mapping[str, floa
         "energy_dissipated_error": (J * w0 * w0 * rel / 4.0, (
             "J w0^2 dt_stop / (4 t_stop): a deceleration error of dt_stop / t_stop changes D(t) = J (w0^2 - w(t)^2) / 2 "
             "by at most J w0 alpha dt_stop / 4 (at t_stop / 2)")),
+        **_contact_tolerances(case, ref, m * g * rel),
     })
     out = {name: Tolerance(v, why) for name, (v, why) in d.items()}
     for k, v in overrides.items():
         out[k] = Tolerance(v, "from the case file", "case file")
     return out
+
+
+def _contact_tolerances(case: Case, ref: Signals, dN: float) -> dict[str, tuple[float | None, str]]:
+    """The tolerances of the metrics that q2 hides (contact loss, creep, N's continuity), given the
+    N tolerance `dN` of the regime."""
+    n_min = float(np.min(ref.n_slow)) if ref.n_slow.size else float("nan")
+    return {
+        "contact_lost_share": (0.0, (
+            f"none: the reference's contact never opens (its slow N stays above {n_min:.3g} N); a step of an engine "
+            "without contact has no counterpart (friction vanishes there, the journal leaves the bore's surface), so "
+            "a bounce fails")),
+        "creep_median": (case.eps_roll, (
+            f"eps_roll = {case.eps_roll:.3g} m/s, the paper's eps1 (Eq. 5): the slip speed the exact model itself counts "
+            "as zero (rolling); a contact that creeps faster slides where the reference sticks")),
+        "creep_max": (None, (
+            "none (informational): the engine's rolling phases may start and end up to the event-time tolerance "
+            "earlier or later, so the largest |slip| over the reference's phases is a sliding sample at a phase edge")),
+        "normal_force_hf_rms_error": (dN, (
+            f"the N tolerance ({dN:.3g} N, as normal_force_range_error): N's physical content lies at the pendulum's "
+            f"frequency and at the chatter f1 and its first harmonics; above 4 f1 the reference holds "
+            f"{ref.n_high_rms or 0.0:.3g} N RMS, and what an engine adds there (impulses, a ringing contact mode) is an "
+            "error on N like any other")),
+        "normal_force_1ms_range_error": (None, (
+            "none (informational): an average over 1 ms keeps the chatter's own modulation of N, whose amplitude the "
+            "fast-amplitude tolerance allows to differ by 50 %")),
+    }

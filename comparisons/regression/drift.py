@@ -94,9 +94,7 @@ def envelope_excess(t: np.ndarray, ref: np.ndarray, test: np.ndarray, half_t: fl
 
 def _inner(t: np.ndarray, case: Case) -> np.ndarray:
     """Samples away from both ends by two periods of the slow part's cut-off (the filter's edge transients)."""
-    edge = 2.0 * metrics.SLOW_CUTOFF_DIVISOR / metrics.contact_mode_frequency(case)
-    inner = (t >= t[0] + edge) & (t <= t[-1] - edge)
-    return inner if inner.any() else np.ones(t.size, dtype=bool)
+    return metrics.inner_samples(t, metrics.contact_mode_frequency(case))
 
 
 def _curve_row(engine: str, quantity: str, unit: str, scale: float, t: np.ndarray, base: np.ndarray, new: np.ndarray,

@@ -391,3 +391,62 @@ def test_event_time_tolerance_covers_the_first_touch(coulomb_runs):
     assert np.all((sig.touch_window > 1e-3) & (sig.touch_window < 0.05))
     tol = M.derive_tolerances(case, sig)
     assert tol["rolling_start_time_error"].value == pytest.approx(tol["swing_time_error"].value + sig.touch_window.max())
+
+
+# --------------------------------------------------------------------------- what q2 hides
+def _with(tr, **channels):
+    import dataclasses
+
+    return dataclasses.replace(tr, **channels)
+
+
+def test_a_bounce_fails_the_contact_loss_share_and_nothing_else_needs_to(coulomb_runs):
+    """The same motion with 2 % of its steps in the air: q2 cannot see it, contact_lost_share does."""
+    case, runs = coulomb_runs
+    ref = runs[0.0]
+    (x,) = M.on_grid([ref], M.common_grid([ref]))
+    fraction = np.ones(len(x))
+    fraction[::5] = 0.9  # a tenth of every fifth sample's steps without contact: 2 % of the run
+    pc = M.compare_pair(case, ref, _with(x, contact_fraction=fraction))
+    m = pc.metric("contact_lost_share")
+    assert m.value == pytest.approx(100 * 0.1 * fraction[::5].size / fraction.size, rel=1e-9)  # 2 %
+    assert m.passed is False and m.tolerance == 0.0
+    assert pc.metric("swing_amplitude_error").passed and pc.metric("q2_max_error").passed
+    unknown = M.compare_pair(case, ref, _with(x, contact_fraction=np.full(len(x), np.nan)))
+    assert unknown.metric("contact_lost_share").value is None and "no contact fraction" in unknown.metric("contact_lost_share").note
+
+
+def test_creep_is_the_engine_s_slip_where_the_reference_rolls(coulomb_runs):
+    case, runs = coulomb_runs
+    ref = runs[0.0]
+    (x,) = M.on_grid([ref], M.common_grid([ref]))
+    rolling = x.phase == "rolling"
+    assert M.compare_pair(case, ref, x).metric("creep_median").value < 1e-15  # the reference's own slip there: 0
+    creeping = _with(x, slip=np.where(rolling, 2 * case.eps_roll, x.slip))  # creeps at twice eps1 where it sticks
+    m = M.compare_pair(case, ref, creeping).metric("creep_median")
+    assert m.value == pytest.approx(2 * case.eps_roll) and m.tolerance == case.eps_roll and m.passed is False
+    slow = _with(x, slip=np.where(rolling, 0.5 * case.eps_roll, x.slip))
+    assert M.compare_pair(case, ref, slow).metric("creep_median").passed
+
+
+def test_a_normal_force_that_arrives_in_impulses_fails_the_high_part(coulomb_runs):
+    """N delivered in every other sample at twice its value (the same impulse per 0.2 ms): its slow part
+    is unchanged, its high part is N itself."""
+    case, runs = coulomb_runs
+    ref = runs[0.0]
+    (x,) = M.on_grid([ref], M.common_grid([ref]))
+    spiky = x.normal_force * np.where(np.arange(len(x)) % 2 == 0, 2.0, 0.0)
+    pc = M.compare_pair(case, ref, _with(x, normal_force=spiky))
+    assert pc.metric("normal_force_hf_rms_error").passed is False
+    assert pc.metric("normal_force_hf_rms_error").value > 10  # ~ N's own RMS (tens of N)
+    assert abs(pc.metric("normal_force_range_error").value) < 0.5  # the slow part hardly moves: hence the new metric
+    same = M.compare_pair(case, ref, x).metric("normal_force_hf_rms_error")
+    assert same.value == 0.0 and same.tolerance == pc.metric("normal_force_range_error").tolerance
+
+
+def test_a_trajectory_on_the_grid_to_round_off_keeps_its_samples():
+    t, q2, q2dot = cosine(t_end=1.0)
+    tr = traj(t, q2, q2dot, phase=np.where(np.arange(t.size) % 100 < 50, "sliding", "rolling"))
+    grid = t[0] + np.arange(t.size) * (t[1] - t[0]) * (1 + 1e-12)  # another construction of the same grid
+    (g,) = M.on_grid([tr], grid)
+    assert np.array_equal(g.q2, tr.q2) and np.array_equal(g.t, grid) and np.array_equal(g.phase, tr.phase)
