@@ -13,6 +13,7 @@ from __future__ import annotations
 import difflib
 import math
 import tomllib
+from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
 from typing import Any, Mapping
@@ -109,6 +110,11 @@ def flatten(data: Mapping[str, Any], where: str) -> tuple[dict[str, Any], dict[s
             if not isinstance(value, dict):
                 raise CaseError("tolerances", "expected a [tolerances] table (metric = tolerance)")
             continue
+        if key == "run":  # read by `load_run`, not part of the Case
+            if not isinstance(value, dict) or set(value) - {"t_end", "reference"}:
+                raise CaseError("run", "expected a [run] table with t_end (e.g. t_end = \"60 s\") and a [run.reference] table "
+                                "of the reference model's options")
+            continue
         if key == "engines":
             if not isinstance(value, dict) or not all(isinstance(v, dict) for v in value.values()):
                 raise CaseError("engines", "expected [engines.<name>] tables of settings")
@@ -195,6 +201,49 @@ def load_case(case: str | Path = "paper", **overrides: Any) -> Case:
     return build_case(flat, tables, path.stem)
 
 
+@dataclass(frozen=True)
+class RunSpec:
+    """How a case file asks to be run: its simulated time (None: the command's default) and the
+    reference model's options for the regime (e.g. ``eps_limit = true``)."""
+
+    t_end: float | None = None
+    reference: Mapping[str, Any] = field(default_factory=dict)
+
+
+def _case_path(case: str | Path) -> Path:
+    path = Path(case)
+    if path.suffix != ".toml" and not path.exists():
+        load_case(case)  # the one-line error for an unknown name
+        path = CASES_DIR / f"{case}.toml"
+    return path
+
+
+def load_run(case: str | Path | Case = "paper") -> RunSpec:
+    """The ``[run]`` table of a case file: ``t_end`` in SI and the ``[run.reference]`` options.
+
+    >>> load_run("paper")
+    RunSpec(t_end=None, reference={})
+    >>> load_run("long-run").t_end
+    60.0
+    """
+    if not isinstance(case, (str, Path)):
+        return RunSpec()
+    path = _case_path(case)
+    try:
+        table = tomllib.loads(path.read_text(encoding="utf-8-sig")).get("run", {})
+    except (OSError, tomllib.TOMLDecodeError) as exc:
+        raise CaseError("case", f"cannot read {str(path)!r}: {exc}") from None
+    t_end = None
+    if "t_end" in table:
+        t_end = to_si("run.t_end", table["t_end"], "[time]", "s")
+        if not t_end > 0:
+            raise CaseError("run.t_end", f"must be a positive time, got {table['t_end']!r}")
+    reference = table.get("reference", {})
+    if not isinstance(reference, dict):
+        raise CaseError("run.reference", "expected a [run.reference] table of the reference model's options")
+    return RunSpec(t_end, dict(reference))
+
+
 def load_tolerances(case: str | Path = "paper", units: Mapping[str, str] | None = None) -> dict[str, dict[str, float]]:
     """The ``[tolerances]`` table of a case file, converted once to the metrics' units.
 
@@ -208,10 +257,7 @@ def load_tolerances(case: str | Path = "paper", units: Mapping[str, str] | None 
     """
     if not isinstance(case, (str, Path)):
         return {}
-    path = Path(case)
-    if path.suffix != ".toml" and not path.exists():
-        load_case(case)  # the one-line error for an unknown name
-        path = CASES_DIR / f"{case}.toml"
+    path = _case_path(case)
     try:
         table = tomllib.loads(path.read_text()).get("tolerances", {})
     except (OSError, tomllib.TOMLDecodeError) as exc:

@@ -57,8 +57,8 @@ def test_a_third_party_adapter_is_seen_by_models_and_by_a_report(toy_distributio
 
 def test_an_engine_whose_package_is_missing_says_how_to_install_it_without_importing_it(register_engines):
     register_engines({"fake-missing": "tests.fake_engines:Missing"})
-    assert registry.unavailable_reason("fake-missing") == ("fake-missing: engine package 'bc_no_such_package' is not "
-                                                           "installed; pip install bc-no-such-package")
+    assert registry.unavailable_reason("fake-missing") == ("fake-missing: engine package 'bc_no_such_package' (distribution "
+                                                           "'bc-no-such-package') is not installed; pip install bc-no-such-package")
     row = next(r for r in registry.describe() if r["name"] == "fake-missing")
     assert row["available"] == "no: pip install bc-no-such-package"
 
@@ -72,6 +72,7 @@ def test_loading_an_adapter_does_not_import_its_engine():
 
 
 def test_a_broken_registration_costs_that_engine_only(register_engines):
-    register_engines({"fake-broken": "tests.no_such_module:Adapter"})
+    register_engines({"fake-broken": "tests.no_such_module:Adapter", "fake-alias": "tests.fake_engines:Exploding"})
     assert "does not load" in registry.unavailable_reason("fake-broken")
+    assert "is named 'fake-exploding'; register it under its own name" in registry.unavailable_reason("fake-alias")
     assert registry.unavailable_reason("dahl") is None

@@ -121,6 +121,13 @@ CATALOGUE: dict[str, MetricSpec] = {s.name: s for s in (
     _S("normal_force_1ms_range_error", "N", "normal force",
        "largest difference of the extremes of N averaged over 1 ms to the reference's (the filter's edge transients "
        "excluded)"),
+    _S("rest_time_error", "s", "end of motion",
+       "the time the pendulum comes to rest (after which q2 stays within the rolling-rock band 2 mu_s / G of its "
+       "final value, `rest_state`) minus the reference's; n/a when neither comes to rest within the run"),
+    _S("final_angle_error", "deg", "end of motion",
+       "the angle it rests at (mean q2 over the last rolling period) minus the reference's, when the reference rests"),
+    _S("stop_time_error", "s", "end of motion",
+       "a balanced rotor's (L = 0) stop, the first zero of q2', minus the reference's; n/a for a swinging pendulum"),
     _S("energy_dissipated_error", "J", "energy",
        "largest |D(t) - D_ref(t)|, D(t) = E(0) - E(t) the mechanical energy dissipated so far (T + V of the "
        "2-DOF pendulum; q1 = 0 for one-angle models)"),

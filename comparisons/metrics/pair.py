@@ -15,7 +15,7 @@ from analytic.trajectory import Trajectory, json_ready
 from .catalogue import CATALOGUE, DEG, SWING_AMPLITUDE_TOLERANCE_DEG, Metric, Tolerance
 from .events import match_events, match_in_order, phase_runs, rolling_time_near, tube
 from .grids import common_grid, on_grid
-from .oscillation import contact_mode_frequency, swing_merge_window
+from .oscillation import contact_mode_frequency, has_swing, swing_merge_window
 from .signals import MIN_PHASE_SAMPLES, Signals, inner_samples, signals
 from .tolerances import derive_tolerances
 
@@ -77,11 +77,15 @@ def compare_pair(case: Case, ref: Trajectory, test: Trajectory, kind: str = "eng
     return PairComparison(pair_metrics(case, sr, sx, tol, ev), tol, R, X)
 
 
+#: The swing-time metric compares swing ends of at least this many amplitude tolerances (10 x 0.1 deg).
+SWING_TIME_MIN_AMPLITUDE_FACTOR = 10.0
+
+
 def pair_metrics(case: Case, sr: Signals, sx: Signals, tol: Mapping[str, Tolerance], event_tol: float) -> list[Metric]:
     """The metrics of `CATALOGUE` from the two trajectories' signals (`sr` the reference's), in catalogue order."""
     return [*_q2_metrics(sr, sx, tol), *_swing_end_metrics(case, sr, sx, tol), *_q1_metrics(sr, sx, tol),
             *_contact_metrics(sr, sx, tol, event_tol), *_contact_state_metrics(case, sr, sx, tol),
-            *_force_and_energy_metrics(case, sr, sx, tol)]
+            *_force_and_energy_metrics(case, sr, sx, tol), *_end_of_motion_metrics(case, sr, sx, tol)]
 
 
 def _q2_metrics(sr: Signals, sx: Signals, tol: Mapping[str, Tolerance]) -> list[Metric]:
@@ -114,7 +118,11 @@ def _swing_end_metrics(case: Case, sr: Signals, sx: Signals, tol: Mapping[str, T
     amp_err = (ax - ar) * DEG
     out.append(_metric("swing_amplitude_error", _worst(amp_err), tol,
                        {"per_swing_deg": amp_err.tolist(), "swing_ends": per_swing}))
-    out.append(_metric("swing_time_error", _worst(tx_ - tr_), tol, {"per_swing_s": (tx_ - tr_).tolist()}))
+    # the period's amplitude dependence sets the swing time (its tolerance's derivation); within 10 dA of rest the
+    # first touch of zero slip does (the slip ramp flattens with the amplitude), which rest_time_error measures
+    swinging = ar * DEG >= SWING_TIME_MIN_AMPLITUDE_FACTOR * (tol["swing_amplitude_error"].value or SWING_AMPLITUDE_TOLERANCE_DEG)
+    out.append(_metric("swing_time_error", _worst((tx_ - tr_)[swinging]), tol,
+                       {"per_swing_s": (tx_ - tr_).tolist(), "swing_ends_compared": int(swinging.sum())}))
     lr, lx = -np.diff(ar), -np.diff(ax)
     out.append(_metric("amplitude_loss_error", _worst((lx - lr) * DEG), tol,
                        {"loss_ref_deg": (lr * DEG).tolist(), "loss_deg": (lx * DEG).tolist()}))
@@ -129,9 +137,11 @@ def _q1_metrics(sr: Signals, sx: Signals, tol: Mapping[str, Tolerance]) -> list[
     """The contact angle (two-angle models only): difference, chatter frequency and amplitude, range."""
     R, X = sr.tr, sx.tr
     out: list[Metric] = []
-    if sx.has_q1 and sr.has_q1:
-        e1 = (X.q1 - R.q1) * DEG
-        out.append(_metric("q1_rms_difference", float(np.sqrt(np.mean(e1**2))), tol))
+    moving = R.t < sr.motion_end  # at rest the contact angle is wherever the stick held it
+    if sx.has_q1 and sr.has_q1 and moving.any():
+        e1 = (X.q1[moving] - R.q1[moving]) * DEG
+        out.append(_metric("q1_rms_difference", float(np.sqrt(np.mean(e1**2))), tol,
+                           {"until_t": None if not math.isfinite(sr.motion_end) else sr.motion_end}))
         if sx.q1_frequency is None or sr.q1_frequency is None:
             out.append(_metric("q1_sliding_frequency_error", None, tol, {"f": sx.q1_frequency, "f_ref": sr.q1_frequency},
                                note="no sliding interval of 20 fast periods with an oscillation"))
@@ -143,30 +153,45 @@ def _q1_metrics(sr: Signals, sx: Signals, tol: Mapping[str, Tolerance]) -> list[
         else:
             out.append(_metric("q1_fast_amplitude_error", 100 * (sx.q1_fast_rms / sr.q1_fast_rms - 1), tol,
                                {"rms_deg": sx.q1_fast_rms * DEG, "rms_ref_deg": sr.q1_fast_rms * DEG}))
-        r1, r0 = float(np.ptp(X.q1)) * DEG, float(np.ptp(R.q1)) * DEG
+        x1, r1_ = X.q1[moving], R.q1[moving]
+        r1, r0 = float(np.ptp(x1)) * DEG, float(np.ptp(r1_)) * DEG
         out.append(_metric("q1_range_error", r1 - r0, tol, {"range_deg": r1, "range_ref_deg": r0,
-                                                              "min_deg": float(X.q1.min() * DEG), "max_deg": float(X.q1.max() * DEG)}))
+                                                              "min_deg": float(x1.min() * DEG), "max_deg": float(x1.max() * DEG)}))
     else:
-        why = "model has no contact angle q1 (one-angle model)" if not sx.has_q1 else "reference has no q1"
+        why = ("model has no contact angle q1 (one-angle model)" if not sx.has_q1 else "reference has no q1" if not sr.has_q1
+               else "the reference rests throughout (its contact angle is wherever the stick holds it)")
         for name in ("q1_rms_difference", "q1_sliding_frequency_error", "q1_fast_amplitude_error", "q1_range_error"):
             out.append(_metric(name, None, tol, note=why))
     return out
 
 
+def _before(runs: np.ndarray, t_cut: float) -> np.ndarray:
+    """The (start, end) runs that start before `t_cut`, ended there at the latest."""
+    runs = np.asarray(runs, dtype=float).reshape(-1, 2)
+    kept = runs[runs[:, 0] < t_cut].copy()
+    kept[:, 1] = np.minimum(kept[:, 1], t_cut)
+    return kept
+
+
 def _contact_metrics(sr: Signals, sx: Signals, tol: Mapping[str, Tolerance], event_tol: float) -> list[Metric]:
-    """The rolling (sticking) phases: count, time in all and per swing end, start times matched one to one."""
+    """The rolling (sticking) phases: count, time in all and per swing end, start times matched one to one; of a
+    pendulum that comes to rest, those of its motion: starting an event-time tolerance before the reference
+    rests or earlier (the phase in which the stick takes hold for good starts within that of the rest, and
+    the rest metrics measure it; afterwards the contact only slips within the rock)."""
     out: list[Metric] = []
-    out.append(_metric("rolling_phase_count_difference", float(len(sx.rolling_merged) - len(sr.rolling_merged)), tol,
-                       {"reference": len(sr.rolling_merged), "model": len(sx.rolling_merged),
-                        "reference_raw": len(sr.rolling), "model_raw": len(sx.rolling), "merge_gap_s": event_tol}))
-    tot_r = float(np.sum(np.diff(sr.rolling, axis=1))) if len(sr.rolling) else 0.0
-    tot_x = float(np.sum(np.diff(sx.rolling, axis=1))) if len(sx.rolling) else 0.0
+    cut = sr.rest_time - event_tol
+    rr, rx = _before(sr.rolling, cut), _before(sx.rolling, cut)
+    mr, mx = _before(sr.rolling_merged, cut), _before(sx.rolling_merged, cut)
+    out.append(_metric("rolling_phase_count_difference", float(len(mx) - len(mr)), tol,
+                       {"reference": len(mr), "model": len(mx), "reference_raw": len(rr), "model_raw": len(rx),
+                        "merge_gap_s": event_tol, "until_t": None if not math.isfinite(cut) else cut}))
+    tot_r = float(np.sum(np.diff(rr, axis=1))) if len(rr) else 0.0
+    tot_x = float(np.sum(np.diff(rx, axis=1))) if len(rx) else 0.0
     out.append(_metric("rolling_time_total_error", tot_x - tot_r, tol, {"total_s": tot_x, "total_ref_s": tot_r}))
-    per_r, per_x = rolling_time_near(sr.ends.t, sr.rolling), rolling_time_near(sr.ends.t, sx.rolling)
+    per_r, per_x = rolling_time_near(sr.ends.t, rr), rolling_time_near(sr.ends.t, rx)
     out.append(_metric("rolling_time_per_swing_end_error", _worst(per_x - per_r), tol,
                        {"per_swing_end_s": per_x.tolist(), "per_swing_end_ref_s": per_r.tolist()}))
-    match = match_events(sr.rolling_merged[:, 0] if len(sr.rolling_merged) else [],
-                         sx.rolling_merged[:, 0] if len(sx.rolling_merged) else [], event_tol)
+    match = match_events(mr[:, 0] if len(mr) else [], mx[:, 0] if len(mx) else [], event_tol)
     out.append(_metric("rolling_start_unmatched", float(match.unmatched), tol,
                        {"unmatched_reference_t": match.unmatched_reference[:50], "unmatched_model_t": match.unmatched_test[:50],
                         "matched": len(match.pairs), "tolerance_s": event_tol}))
@@ -221,6 +246,35 @@ def _force_and_energy_metrics(case: Case, sr: Signals, sx: Signals, tol: Mapping
     out.append(_metric("energy_dissipated_error", float(de[k]), tol, {
         "at_t": float(R.t[k]), "final_J": float(sx.dissipated[-1]), "final_ref_J": float(sr.dissipated[-1])}))
     return out
+
+
+def _end_of_motion_metrics(case: Case, sr: Signals, sx: Signals, tol: Mapping[str, Tolerance]) -> list[Metric]:
+    """When and where the motion ends: the rest time and angle of a swinging pendulum, the stop of a spin-down."""
+    if not has_swing(case):
+        none = "not a swinging pendulum: a balanced rotor stops (stop_time_error)"
+        out = [_metric("rest_time_error", None, tol, note=none), _metric("final_angle_error", None, tol, note=none)]
+        stop, stop_ref = sx.end.get("stop_time_s"), sr.end.get("stop_time_s")
+        if stop_ref is None:
+            out.append(_metric("stop_time_error", None, tol, note="the reference does not stop within the run"))
+        else:
+            out.append(_metric("stop_time_error", math.inf if stop is None else stop - stop_ref, tol,
+                               {"stop_s": stop, "stop_ref_s": stop_ref, "closed_form_stop_s": sr.end.get("closed_form_stop_time_s")},
+                               note="" if stop is not None else f"the reference stops at {stop_ref:.4g} s; this run does not"))
+        return out
+    rest, ref = sx.end, sr.end
+    stop = _metric("stop_time_error", None, tol, note="a swinging pendulum (the rest time and angle measure its end)")
+    if not ref.get("at_rest"):
+        why = "the reference does not come to rest within the run"
+        return [_metric("rest_time_error", None, tol, note=why), _metric("final_angle_error", None, tol, note=why), stop]
+    detail = {"rest_time_s": rest.get("rest_time_s"), "rest_time_ref_s": ref["rest_time_s"],
+              "final_angle_deg": rest["final_angle_rad"] * DEG, "final_angle_ref_deg": ref["final_angle_rad"] * DEG,
+              "creep_deg": None if rest.get("creep_rad") is None else rest["creep_rad"] * DEG,
+              "creep_ref_deg": None if ref.get("creep_rad") is None else ref["creep_rad"] * DEG}
+    if not rest.get("at_rest"):
+        why = f"the reference rests from {ref['rest_time_s']:.4g} s at {ref['final_angle_rad'] * DEG:.4g} deg; this run does not"
+        return [_metric("rest_time_error", math.inf, tol, detail, note=why), _metric("final_angle_error", math.inf, tol, detail, note=why), stop]
+    return [_metric("rest_time_error", rest["rest_time_s"] - ref["rest_time_s"], tol, detail),
+            _metric("final_angle_error", (rest["final_angle_rad"] - ref["final_angle_rad"]) * DEG, tol, detail), stop]
 
 
 def _one_ms_range(case: Case, sr: Signals, sx: Signals, tol: Mapping[str, Tolerance]) -> Metric:

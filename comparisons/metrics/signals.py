@@ -5,7 +5,8 @@ steps without contact and the energy dissipated."""
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from typing import Any, Mapping
 
 import numpy as np
 
@@ -14,6 +15,8 @@ from analytic.equations.coulomb import mechanical_energy
 from analytic.trajectory import Trajectory
 
 from .events import SwingEnds, phase_runs, swing_ends
+from .rest import rest_state
+from .spin_down import spin_down
 from .oscillation import (SLOW_CUTOFF_DIVISOR, contact_mode_frequency, fast_part, has_swing, high_part, mean_frequency,
                           pendulum_frequency, rolling_rock_bound, slow_part, swing_merge_window)
 
@@ -35,10 +38,26 @@ class Signals:
     q1_fast_rms: float | None = None  # RMS of q1's fast part while sliding, rad
     n_high_rms: float | None = None  # RMS of N's high part (above 4 f1), the filter's edge transients excluded, N
     contact_lost_share: float | None = None  # share of the steps without contact, 0..1 (None: not recorded)
+    end: Mapping[str, Any] = field(default_factory=dict)  # `rest_state` (swinging) or `spin_down` (a balanced rotor)
 
     @property
     def has_q1(self) -> bool:
         return self.q1_fast is not None
+
+    @property
+    def motion_end(self) -> float:
+        """Where the motion that the motion metrics compare ends, s: the rest of a swinging pendulum that comes
+        to rest (from there its contact angle is wherever the stick held it, anywhere within the friction
+        angle), the start of a spin-down's end game, else never (inf)."""
+        if "at_rest" in self.end:
+            return float(self.end["rest_time_s"]) if self.end["at_rest"] else math.inf
+        stop = self.end.get("stop_time_s")
+        return (float(self.tr.t[-1]) if stop is None else stop) - float(self.end["end_game_s"])
+
+    @property
+    def rest_time(self) -> float:
+        """When a swinging pendulum comes to rest, s (inf if it does not, or for a spin-down)."""
+        return float(self.end["rest_time_s"]) if self.end.get("at_rest") else math.inf
 
 
 #: Rolling runs of fewer samples are below the grid's resolution (a label flicker, or an
@@ -122,10 +141,11 @@ def signals(case: Case, tr: Trajectory, event_tol: float) -> Signals:
     contact = tr.contact_fraction
     lost = float(1.0 - np.mean(contact)) if contact.size and np.all(np.isfinite(contact)) else None
     touch = touch_windows(case, tr.t, tr.slip, tr.phase, ends, dt) if has_q1 else np.zeros(0)
+    end = rest_state(case, tr) if has_swing(case) else spin_down(case, tr)
     return Signals(tr, dt, ends, phase_runs(tr.t, tr.phase, "rolling", min_samples=MIN_PHASE_SAMPLES),
                    phase_runs(tr.t, tr.phase, "rolling", merge_gap=event_tol, min_samples=MIN_PHASE_SAMPLES),
                    q1_fast, freq, n_slow, dissipated_energy(case, tr), touch, q1_fast_rms,
-                   float(np.sqrt(np.mean(n_high**2))) if n_high.size else None, lost)
+                   float(np.sqrt(np.mean(n_high**2))) if n_high.size else None, lost, end)
 
 
 

@@ -114,6 +114,7 @@ def derive_tolerances(case: Case, ref: Signals, kind: str = "engine",
             "the potential energy of dA at the release angle, m g L sin(A0) dA: the energy an amplitude error at "
             "the tolerance amounts to at the largest swing")),
         **_contact_tolerances(case, ref, 2 * m * g * share * math.sin(A0) * dA),
+        **_end_tolerances(ref, A, dA, T0),
     }
     out = {name: Tolerance(v, why) for name, (v, why) in d.items()}
     for k, v in overrides.items():
@@ -151,6 +152,9 @@ def _spin_down_tolerances(case: Case, ref: Signals, overrides: Mapping[str, floa
             "J w0^2 dt_stop / (4 t_stop): a deceleration error of dt_stop / t_stop changes D(t) = J (w0^2 - w(t)^2) / 2 "
             "by at most J w0 alpha dt_stop / 4 (at t_stop / 2)")),
         **_contact_tolerances(case, ref, m * g * rel),
+        "stop_time_error": (dt_stop, (
+            f"the end game dt_stop = {1e3 * dt_stop:.3g} ms: the slip first touches zero up to dt_stop before the stop, at a "
+            "time set by the chatter's phase, and the stick-slip that follows decides the first zero of q2'")),
     })
     out = {name: Tolerance(v, why) for name, (v, why) in d.items()}
     for k, v in overrides.items():
@@ -181,4 +185,25 @@ def _contact_tolerances(case: Case, ref: Signals, dN: float) -> dict[str, tuple[
         "normal_force_1ms_range_error": (None, (
             "none (informational): an average over 1 ms keeps the chatter's own modulation of N, whose amplitude the "
             "fast-amplitude tolerance allows to differ by 50 %")),
+    }
+
+
+def _end_tolerances(ref: Signals, A: np.ndarray, dA: float, T0: float) -> dict[str, tuple[float | None, str]]:
+    """When and where a swinging pendulum comes to rest, from the amplitude requirement dA."""
+    if not ref.end.get("at_rest"):
+        why = "none: the reference does not come to rest within the run"
+        return {"rest_time_error": (None, why), "final_angle_error": (None, why),
+                "stop_time_error": (None, "none: a swinging pendulum (rest_time_error and final_angle_error measure its end)")}
+    loss = -np.diff(A)
+    last = float(np.mean(loss[-3:])) if loss.size else 0.0
+    rest_tol = (dA / last) * T0 / 2 if last > 0 else None
+    return {
+        "rest_time_error": (rest_tol, (
+            f"dA / loss x T0 / 2 = {rest_tol if rest_tol is not None else float('nan'):.3g} s: near rest the amplitude falls "
+            f"by loss = {last * DEG:.3g} deg per half swing (the reference's last three), so an amplitude error dA moves "
+            "the swing end at which the contact holds for good by dA / loss of a half swing (T0 / 2)")),
+        "final_angle_error": (dA * DEG, (
+            "dA, the amplitude requirement: the pendulum rests where the last swing end's stick holds, and that swing end "
+            "may be off by dA")),
+        "stop_time_error": (None, "none: a swinging pendulum (rest_time_error and final_angle_error measure its end)"),
     }

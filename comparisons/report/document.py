@@ -78,7 +78,7 @@ def _settings(tr: Trajectory | None) -> dict[str, Any]:
 
 def versions(result: ComparisonResult) -> dict[str, str]:
     """The libraries and engines a report lists, with the reference's own record and Python's."""
-    out = report_versions()
+    out = report_versions([p.model for p in result.pairs if p.kind == "engine"])
     ref = result.reference
     if ref is not None:
         out.update({f"reference:{k}": str(v) for k, v in ref.meta.get("versions", {}).items()})

@@ -29,10 +29,11 @@ def core_versions() -> dict[str, str]:
     return library_versions(*CORE)
 
 
-def engine_distributions() -> list[str]:
-    """The distinct distributions the registered engines need, sorted (their adapters' ``requires``)."""
+def engine_distributions(names: list[str] | None = None) -> list[str]:
+    """The distinct distributions engines need (`names`, default every registered one), sorted
+    (their adapters' ``requires``)."""
     out = set()
-    for name in registry.engine_names():
+    for name in registry.engine_names() if names is None else names:
         try:
             out.add(registry.distribution(name))
         except Exception:  # an adapter that does not load is reported where it is used
@@ -40,9 +41,9 @@ def engine_distributions() -> list[str]:
     return sorted(out)
 
 
-def report_versions() -> dict[str, str]:
-    """The libraries a report lists: `REPORT_LIBRARIES` and every engine's distribution (no Python)."""
-    versions = library_versions(*REPORT_LIBRARIES, *engine_distributions())
+def report_versions(engines: list[str]) -> dict[str, str]:
+    """The libraries a report lists: `REPORT_LIBRARIES` and the distributions of its `engines` (no Python)."""
+    versions = library_versions(*REPORT_LIBRARIES, *engine_distributions(engines))
     versions.pop("python")
     return versions
 

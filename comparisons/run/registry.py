@@ -82,9 +82,13 @@ def adapter_class(name: str) -> type:
     _check_name(name)
     ep = engines.entry_points()[name]
     try:
-        return ep.load()
+        cls = ep.load()
     except Exception as exc:  # a broken third-party registration must cost that engine only
         raise EngineUnavailable(f"{name}: its adapter {ep.value} does not load ({type(exc).__name__}: {exc})") from None
+    if getattr(cls, "name", None) != name:  # settings and results are keyed by the class's name
+        raise EngineUnavailable(f"{name}: registered as {name!r} but its adapter {ep.value} is named "
+                                f"{getattr(cls, 'name', None)!r}; register it under its own name")
+    return cls
 
 
 def unavailable_reason(name: str) -> str | None:
@@ -97,7 +101,8 @@ def unavailable_reason(name: str) -> str | None:
     except EngineUnavailable as exc:
         return str(exc)
     if importlib.util.find_spec(requires.import_name) is None:
-        return f"{name}: engine package {requires.import_name!r} is not installed; {requires.install_hint}"
+        return (f"{name}: engine package {requires.import_name!r} (distribution {requires.distribution!r}) is not installed; "
+                f"{requires.install_hint}")
     return None
 
 
