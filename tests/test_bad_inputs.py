@@ -49,9 +49,9 @@ CASE_FILE_EDITS = [
 
 CLI = [
     (["simulate", "coulmb"], "did you mean 'coulomb'"),                              # unknown model
-    (["simulate", "coulomb", "--t-end", "0"], "t_end:"),                             # t_end <= 0
-    (["simulate", "coulomb", "--t-end", "-5"], "t_end:"),
-    (["simulate", "coulomb", "--t-end", "nan"], "t_end:"),
+    (["simulate", "coulomb", "--t-end", "0"], "--t-end:"),                             # t_end <= 0
+    (["simulate", "coulomb", "--t-end", "-5"], "--t-end:"),
+    (["simulate", "coulomb", "--t-end", "nan"], "--t-end:"),
     (["simulate", "coulomb", "--sample-dt", "0"], "sample_dt:"),                     # absurd sampling
     (["simulate", "coulomb", "--sample-dt", "1e-12"], "sample_dt:"),
     (["simulate", "coulomb", "--sample-dt", "100"], "sample_dt:"),

@@ -8,7 +8,8 @@ from pathlib import Path
 
 from analytic.errors import BearingError
 
-from .inputs import (FIGURE_SUFFIXES, count, names, output_dir, output_file, overrides, positive, progress_bar)
+from .inputs import (FIGURE_SUFFIXES, case_t_end, count, names, output_dir, output_file, overrides, positive,
+                     progress_bar)
 
 
 def cmd_models(args) -> int:
@@ -24,9 +25,10 @@ def cmd_models(args) -> int:
 def cmd_simulate(args) -> int:
     from .. import plotting
     from ..run import registry
-    from ..units import load_case
+    from ..units import load_case, load_run
 
     case = load_case(args.case, **overrides(args.set))
+    t_end = case_t_end(args.t_end, load_run(args.case))
     sim = registry.get(args.model)
     output_file(args.output, "-o", (".csv", ".csv.gz"))
     output_file(args.plot, "--plot", FIGURE_SUFFIXES)
@@ -37,7 +39,7 @@ def cmd_simulate(args) -> int:
         bar = None
     registry.check_options(sim, options)
     try:
-        tr = sim.simulate(case, t_end=args.t_end, **options)
+        tr = sim.simulate(case, t_end=t_end, **options)
     finally:
         if bar is not None:
             bar.close()
@@ -46,7 +48,7 @@ def cmd_simulate(args) -> int:
     import numpy as np
 
     q1 = "n/a" if np.isnan(tr.q1[-1]) else f"{np.degrees(tr.q1[-1]):.4f} deg"
-    print(f"{tr.source} on case {case.name!r}, t_end = {args.t_end:g} s: {tr.meta.get('message', '')}")
+    print(f"{tr.source} on case {case.name!r}, t_end = {t_end:g} s: {tr.meta.get('message', '')}")
     print(f"  final q1 = {q1}, q2 = {np.degrees(tr.q2[-1]):.4f} deg, q2' = {np.degrees(tr.q2dot[-1]):.4f} deg/s")
     print(f"  phases: {n_phases} ({', '.join(f'{k} {v}' for k, v in counts.items())}); "
           f"{len(tr.meta.get('events', []))} events; {len(tr)} samples; wall time {tr.meta['wall_time']:.3f} s")
@@ -67,18 +69,19 @@ def cmd_report(args) -> int:
     from ..report import ClearanceStudy, Comparison, WorkPrecision, run_comparison
     from ..run.progress import ProgressPrinter
 
+    from ..units import load_case, load_run
+
     models = None if args.models is None else [m.strip() for m in args.models.split(",") if m.strip()]
-    positive(args.t_end, "--t-end")
+    t_end = case_t_end(args.t_end, load_run(args.case))
     positive(args.timeout, "--timeout")
     positive(args.wp_t_end, "--wp-t-end")
     count(args.jobs, "--jobs")
     output_file(args.readme_snippet, "--readme-snippet", (".md",))
     comp = Comparison(
-        case=args.case, models=models, reference=args.reference, t_end=args.t_end, overrides=overrides(args.set),
-        work_precision=None if args.no_work_precision else WorkPrecision(t_end=min(args.wp_t_end, args.t_end)),
-        clearance=None if args.no_clearance else ClearanceStudy(t_end=args.t_end),
+        case=args.case, models=models, reference=args.reference, t_end=t_end, overrides=overrides(args.set),
+        work_precision=None if args.no_work_precision else WorkPrecision(t_end=min(args.wp_t_end, t_end)),
+        clearance=None if args.no_clearance else ClearanceStudy(t_end=t_end),
     )
-    from ..units import load_case
 
     case = load_case(comp.case, **dict(comp.overrides))  # bad input fails here, before anything runs
     default = Path("reports") / (case.name + ("-modified" if comp.overrides else ""))  # never the committed example

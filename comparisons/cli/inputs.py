@@ -88,3 +88,14 @@ def positive(value: float, flag: str) -> float:
         raise BearingError(f"{flag}: must be a positive number of seconds, got {value:g}")
     return value
 
+
+
+#: The simulated time of a case whose file gives none (the paper's Figs. 2 and 3 show 15 s).
+DEFAULT_T_END = 15.0
+
+
+def case_t_end(given: float | None, spec) -> float:
+    """``--t-end`` if given (checked), else the case file's ``[run] t_end``, else `DEFAULT_T_END`."""
+    if given is not None:
+        return positive(given, "--t-end")
+    return spec.t_end if spec.t_end is not None else DEFAULT_T_END

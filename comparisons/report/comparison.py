@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import os
 import time
+from dataclasses import replace
 from datetime import datetime, timezone
 from typing import Any
 
@@ -16,7 +17,7 @@ from .. import metrics
 from ..run import registry
 from ..run.provenance import machine_info, source_state
 from ..run.runner import Events, Outcome, run_jobs
-from ..units import load_case, load_tolerances
+from ..units import load_case, load_run, load_tolerances
 from .plan import Plan, _one_line, plan_runs
 from .spec import PAPER_MODELS, Comparison
 from .results import ComparisonResult, PairResult, WorkPrecisionPoint, case_key
@@ -34,6 +35,7 @@ def run_comparison(comp: Comparison, jobs: int | None = None, timeout: float | N
     started = datetime.now(timezone.utc)
     jobs = jobs if jobs is not None else max(1, min(2, os.cpu_count() or 1))
     case, tol_overrides, models, explicit = _inputs(comp)
+    comp = replace(comp, reference_options={**load_run(comp.case).reference, **comp.reference_options})
     plan = plan_runs(comp, case, models, explicit)
     outcomes = run_jobs(list(plan.jobs.values()), workers=jobs, timeout=timeout, events=progress)
     t_runs = time.perf_counter() - wall0

@@ -40,7 +40,8 @@ def metrics_document(result: ComparisonResult, figures: Sequence[FigureInfo] = (
         "case": result.case.to_dict(),
         "comparison": {
             "case_spec": str(comp.case), "overrides": {k: str(v) for k, v in dict(comp.overrides).items()},
-            "reference": comp.reference, "models": [p.model for p in result.pairs], "t_end_s": comp.t_end,
+            "reference": comp.reference, "reference_options": dict(comp.reference_options),
+            "models": [p.model for p in result.pairs], "t_end_s": comp.t_end,
             "sample_dt_s": comp.sample_dt,
             "work_precision": {"t_end_s": comp.work_precision.t_end, "dt_factors": list(comp.work_precision.factors)} if comp.work_precision else None,
             "clearance_study": {"ratios": list(comp.clearance.ratios), "t_end_s": comp.clearance.t_end} if comp.clearance else None,

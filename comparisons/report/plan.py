@@ -78,7 +78,8 @@ def plan_runs(comp: Comparison, case: Case, models: Sequence[str], explicit: boo
 def _add_reference(plan: Plan, comp: Comparison, c: Case, label: str, t_end: float) -> str:
     key = case_key(c) + (f"@{t_end:g}" if t_end != comp.t_end else "")
     if key not in plan.jobs:
-        plan.jobs[key] = simulation(key, comp.reference, c, t_end, label=label, weight=1.0, sample_dt=comp.sample_dt)
+        plan.jobs[key] = simulation(key, comp.reference, c, t_end, label=label, weight=1.0, sample_dt=comp.sample_dt,
+                                    **comp.reference_options)
     return key
 
 
@@ -146,5 +147,5 @@ def _add_clearance(plan: Plan, comp: Comparison, case: Case) -> None:
             continue
         key = f"clearance:{ratio:g}"
         plan.jobs[key] = simulation(key, comp.reference, c, t_end, label=f"{comp.reference} at R/r = {ratio:g} ({t_end:g} s)",
-                                    weight=0.8, sample_dt=comp.sample_dt)
+                                    weight=0.8, sample_dt=comp.sample_dt, **comp.reference_options)
         plan.clearance.append((ratio, key, ""))

@@ -38,6 +38,7 @@ class Comparison:
     t_end: float = 15.0
     sample_dt: float = 1e-4
     overrides: Mapping[str, Any] = field(default_factory=dict)
+    reference_options: Mapping[str, Any] = field(default_factory=dict)  # beside the case file's [run.reference] table
     work_precision: WorkPrecision | None = WorkPrecision()
     clearance: ClearanceStudy | None = ClearanceStudy()
     claims: bool = True

@@ -31,7 +31,7 @@ def test_simulate_writes_csv_and_figure(tmp_path, capsys):
     (["simulate", "coulmb"], "did you mean 'coulomb'"),
     (["simulate", "coulomb", "--set", "bearing_radius=0.9 in"], "bearing_radius:"),
     (["simulate", "coulomb", "--set", "nonsense"], "expected KEY=VALUE"),
-    (["simulate", "coulomb", "--t-end", "-1"], "t_end:"),
+    (["simulate", "coulomb", "--t-end", "-1"], "--t-end: must be a positive number of seconds"),
     (["simulate", "coulomb", "--case", "missing.toml"], "no case file"),
 ])
 def test_bad_input_exits_2_with_one_line(argv, text, capsys):
