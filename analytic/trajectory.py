@@ -140,33 +140,28 @@ class Trajectory:
             raise ValueError(f"resample: times must lie within [{self.t[0] if len(self) else 'nan'}, {self.t[-1] if len(self) else 'nan'}] s")
         starts = self.segment_starts
         ends = np.concatenate([starts[1:], [len(self)]])
-        seg_t0 = self.t[starts]
-        k = np.clip(np.searchsorted(seg_t0, t, side="right") - 1, 0, len(starts) - 1)
-        out = {name: np.empty(t.shape) for name in CHANNELS}
-        phase = np.empty(t.shape, dtype="<U10")
-        for s in np.unique(k):
-            sel = k == s
-            a, b = starts[s], ends[s]
-            ts, tq = self.t[a:b], t[sel]
-            phase[sel] = self.phase[a]
-            if b - a == 1:
-                for name in CHANNELS:
-                    out[name][sel] = getattr(self, name)[a]
-                continue
-            i = np.clip(np.searchsorted(ts, tq, side="right") - 1, 0, b - a - 2)
-            h = ts[i + 1] - ts[i]
-            u = np.where(h > 0, (tq - ts[i]) / np.where(h > 0, h, 1.0), 0.0)
-            for name in CHANNELS:
-                y = getattr(self, name)[a:b]
-                if name in _HERMITE:
-                    dy = getattr(self, _HERMITE[name])[a:b]
-                    h00 = (1 + 2 * u) * (1 - u) ** 2
-                    h10 = u * (1 - u) ** 2
-                    h01 = u**2 * (3 - 2 * u)
-                    h11 = u**2 * (u - 1)
-                    out[name][sel] = h00 * y[i] + h10 * h * dy[i] + h01 * y[i + 1] + h11 * h * dy[i + 1]
-                else:
-                    out[name][sel] = y[i] + u * (y[i + 1] - y[i])
+        k = np.clip(np.searchsorted(self.t[starts], t, side="right") - 1, 0, len(starts) - 1)
+        a, b = starts[k], ends[k]
+        single = b - a == 1
+        # the sample at or before each time (t is sorted: the samples of later segments come after it),
+        # kept inside its segment so that the interval [i, i + 1] never crosses a break
+        i = np.clip(np.searchsorted(self.t, t, side="right") - 1, a, np.maximum(b - 2, a))
+        j = np.where(single, i, i + 1)
+        h = self.t[j] - self.t[i]
+        u = np.where(h > 0, (t - self.t[i]) / np.where(h > 0, h, 1.0), 0.0)
+        out = {}
+        for name in CHANNELS:
+            y = getattr(self, name)
+            if name in _HERMITE:
+                dy = getattr(self, _HERMITE[name])
+                h00 = (1 + 2 * u) * (1 - u) ** 2
+                h10 = u * (1 - u) ** 2
+                h01 = u**2 * (3 - 2 * u)
+                h11 = u**2 * (u - 1)
+                out[name] = h00 * y[i] + h10 * h * dy[i] + h01 * y[j] + h11 * h * dy[j]
+            else:
+                out[name] = y[i] + u * (y[j] - y[i])
+        phase = self.phase[a].astype("<U10")
         return replace(self, t=t.copy(), phase=phase, **out)
 
     def window(self, t0: float, t1: float) -> "Trajectory":
@@ -222,6 +217,25 @@ class Trajectory:
             return cls(**cols, phase=np.array([r.rsplit(",", 1)[1] for r in rows]), meta=meta)
         except (ValueError, CaseError) as exc:  # the type's own checks: grid, phase labels
             raise TrajectoryFormatError(f"{where}: damaged ({exc})") from None
+
+    def to_npz(self, path: str | Path) -> None:
+        """Every channel and the whole `meta` in one numpy file (uncompressed: fast to write and read back
+        with `from_npz`, exactly), for caches; `to_csv` is the exchange format."""
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_name(f".{path.name}.tmp.npz")
+        np.savez(tmp, t=self.t, phase=self.phase, meta=np.array(json.dumps(json_ready(self.meta))),
+                            **{c: getattr(self, c) for c in CHANNELS})
+        tmp.replace(path)
+
+    @classmethod
+    def from_npz(cls, path: str | Path) -> "Trajectory":
+        """Read what `to_npz` wrote; a damaged file is a `TrajectoryFormatError`."""
+        try:
+            with np.load(Path(path), allow_pickle=False) as data:
+                return cls(**{c: data[c] for c in ("t", *CHANNELS)}, phase=data["phase"], meta=json.loads(str(data["meta"])))
+        except (OSError, KeyError, ValueError, EOFError) as exc:
+            raise TrajectoryFormatError(f"{path}: not a readable trajectory file ({type(exc).__name__})") from None
 
     def with_meta(self, **items: Any) -> "Trajectory":
         """A copy with entries added to `meta`."""

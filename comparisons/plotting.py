@@ -85,7 +85,11 @@ def paper_figure_3(trajs: Sequence[Trajectory]) -> Figure:
     return fig
 
 
-def save(fig: Figure, path) -> None:
+#: The resolution of saved figures (dots per inch of matplotlib's figure size).
+DPI = 110
+
+
+def save(fig: Figure, path, dpi: int = DPI) -> None:
     """Write a PNG (to a temporary file, then renamed: never half-written) and close the figure."""
     from pathlib import Path
 
@@ -93,7 +97,7 @@ def save(fig: Figure, path) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.stem}.tmp{path.suffix}")
     try:
-        fig.savefig(tmp, dpi=110)
+        fig.savefig(tmp, dpi=dpi)
         tmp.replace(path)
     finally:
         plt.close(fig)

@@ -111,9 +111,9 @@ def flatten(data: Mapping[str, Any], where: str) -> tuple[dict[str, Any], dict[s
                 raise CaseError("tolerances", "expected a [tolerances] table (metric = tolerance)")
             continue
         if key == "run":  # read by `load_run`, not part of the Case
-            if not isinstance(value, dict) or set(value) - {"t_end", "reference"}:
-                raise CaseError("run", "expected a [run] table with t_end (e.g. t_end = \"60 s\") and a [run.reference] table "
-                                "of the reference model's options")
+            if not isinstance(value, dict) or set(value) - {"t_end", "models", "reference"}:
+                raise CaseError("run", "expected a [run] table with t_end (e.g. t_end = \"60 s\"), models (the one-angle "
+                                "models that apply) and a [run.reference] table of the reference model's options")
             continue
         if key == "engines":
             if not isinstance(value, dict) or not all(isinstance(v, dict) for v in value.values()):
@@ -203,10 +203,12 @@ def load_case(case: str | Path = "paper", **overrides: Any) -> Case:
 
 @dataclass(frozen=True)
 class RunSpec:
-    """How a case file asks to be run: its simulated time (None: the command's default) and the
-    reference model's options for the regime (e.g. ``eps_limit = true``)."""
+    """How a case file asks to be run: its simulated time (None: the command's default), the reference
+    models besides the reference that apply to the regime (None: not said), and the reference model's
+    options for the regime (e.g. ``eps_limit = true``)."""
 
     t_end: float | None = None
+    models: tuple[str, ...] | None = None
     reference: Mapping[str, Any] = field(default_factory=dict)
 
 
@@ -219,12 +221,10 @@ def _case_path(case: str | Path) -> Path:
 
 
 def load_run(case: str | Path | Case = "paper") -> RunSpec:
-    """The ``[run]`` table of a case file: ``t_end`` in SI and the ``[run.reference]`` options.
+    """The ``[run]`` table of a case file: ``t_end`` in SI, ``models`` and the ``[run.reference]`` options.
 
-    >>> load_run("paper")
-    RunSpec(t_end=None, reference={})
-    >>> load_run("long-run").t_end
-    60.0
+    >>> load_run("long-run").t_end, load_run("long-run").reference
+    (60.0, {'eps_limit': True})
     """
     if not isinstance(case, (str, Path)):
         return RunSpec()
@@ -241,7 +241,10 @@ def load_run(case: str | Path | Case = "paper") -> RunSpec:
     reference = table.get("reference", {})
     if not isinstance(reference, dict):
         raise CaseError("run.reference", "expected a [run.reference] table of the reference model's options")
-    return RunSpec(t_end, dict(reference))
+    models = table.get("models")
+    if models is not None and not (isinstance(models, list) and all(isinstance(m, str) for m in models)):
+        raise CaseError("run.models", f"expected a list of model names, got {models!r}")
+    return RunSpec(t_end, None if models is None else tuple(models), dict(reference))
 
 
 def load_tolerances(case: str | Path = "paper", units: Mapping[str, str] | None = None) -> dict[str, dict[str, float]]:

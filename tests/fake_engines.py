@@ -69,6 +69,25 @@ class Missing(_Fake):
     requires = Requires("bc-no-such-package", install="pip install bc-no-such-package")
 
 
+class OneCoefficient(_Fake):
+    """An ideal rigid contact with one friction coefficient: the exact model itself on its aligned case
+    (mu_s = mu_k), with eps1 = eps2 = 0 (a rigid contact has no creep band).  It passes against its aligned
+    reference by construction and still cannot hold a load that needs mu_k < |F|/N < mu_s."""
+
+    name = "fake-one-coefficient"
+    capabilities = Capabilities(False, True, "rigid")
+
+    def aligned_case(self, case):
+        return case.with_values(mu_static=case.mu_kinetic)
+
+    def simulate(self, case, t_end=15.0, sample_dt=1e-4, progress=None, **kw):
+        from analytic.runners import coulomb
+
+        tr = coulomb.simulate(self.aligned_case(case), t_end=t_end, sample_dt=sample_dt, eps_limit=True)
+        return tr.with_meta(model=self.name)
+
+
 FAILING = {"fake-exploding": "tests.fake_engines:Exploding", "fake-nan": "tests.fake_engines:NotANumber",
            "fake-sleeper": "tests.fake_engines:Sleeper", "fake-crash": "tests.fake_engines:Crash"}
 MISSING = {"fake-missing": "tests.fake_engines:Missing"}
+ONE_COEFFICIENT = {"fake-one-coefficient": "tests.fake_engines:OneCoefficient"}

@@ -245,3 +245,39 @@ def cmd_engine_matrix(args) -> int:
     print(f"table written to {out}")
     return result.exit_code
 
+
+def cmd_suite(args) -> int:
+    """Run the validation suite; 0 every engine passes every regime, 1 some fail (the suite is still written), 2 bad input."""
+    from ..run.progress import ProgressPrinter
+    from ..suite import SuiteSpec, run_suite, summary_matrix, write_suite
+    from ..suite.write import exit_code
+
+    for flag, text in (("--cases", args.cases), ("--models", args.models)):
+        if text is not None and not names(text):
+            raise BearingError(f"{flag}: give at least one name (comma-separated)")
+    cases = tuple(names(args.cases)) if args.cases else None
+    models = tuple(names(args.models)) if args.models else None
+    if args.t_end is not None:
+        positive(args.t_end, "--t-end")
+    positive(args.timeout, "--timeout")
+    count(args.workers, "--workers")
+    if args.scheduler and args.executor != "dask":
+        raise BearingError("--scheduler: needs --executor dask")
+    output_file(args.readme_snippet, "--readme-snippet", (".md",))
+    out = output_dir(args.output, "-o")
+    spec = SuiteSpec(**({"cases": cases} if cases else {}), models=models, t_end=args.t_end)
+    spec.comparisons()  # bad input fails here, before a cluster starts or anything runs
+    from .. import sweeps
+
+    executor, close = sweeps.make_executor(args.executor, args.scheduler, args.workers)
+    printer = ProgressPrinter()
+    try:
+        result = run_suite(spec, out, workers=args.workers, timeout=args.timeout, events=printer, executor=executor)
+    finally:
+        printer.close()
+        close()
+    print("writing the reports, matrices and figures ...", file=sys.stderr)
+    write_suite(result, out, snippet=args.readme_snippet, jobs=args.workers or 2)
+    print(summary_matrix(result))
+    print(f"suite written to {out}: {out / 'index.html'}, {out / 'suite.md'}, {out / 'suite.json'}")
+    return exit_code(result)

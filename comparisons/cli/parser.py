@@ -31,6 +31,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_baseline(sub)
     _add_check(sub)
     _add_engine_matrix(sub)
+    _add_suite(sub)
     return parser
 
 
@@ -145,3 +146,24 @@ def _case_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                    help="override a case key (\"bearing_radius=1.01 in\") or an engine setting (pymunk-ring.dt=1e-4)")
 
+
+def _add_suite(sub) -> None:
+    p = sub.add_parser("suite", help="run every regime with every engine: the engine x case verdict matrix",
+                       description="Runs the built-in regimes (paper, wide-clearance, static-hold, spin-down, high-friction, "
+                                   "long-run) with every engine installed and the one-angle models each case file names; "
+                                   "writes DIR/index.html, DIR/suite.md, DIR/suite.json and each case's report in DIR/<case>/. "
+                                   "Finished runs are kept in DIR/runs/ and not run again when the suite is resumed into "
+                                   "the same folder.  Exit 0: every engine passes every regime; 1: some fail (the suite is "
+                                   "still written); 2: bad input.")
+    p.add_argument("--cases", metavar="LIST", help="comma-separated built-in case names or case files (default: all six)")
+    p.add_argument("--models", metavar="LIST", help="comma-separated models and engines (default: every installed engine, "
+                                                     "and each case's one-angle models)")
+    p.add_argument("--t-end", type=float, default=None, help="simulated time of every case, s (default: each case's [run] t_end)")
+    p.add_argument("--executor", choices=("local", "dask"), default="local", help="local processes (default) or dask")
+    p.add_argument("--scheduler", metavar="ADDRESS", help="an existing Dask scheduler, e.g. tcp://host:8786")
+    p.add_argument("--workers", type=int, default=None, help="worker processes (default: min(2, CPUs))")
+    p.add_argument("--timeout", type=float, default=600.0, help="per-run timeout, s (default 600)")
+    p.add_argument("-o", "--output", metavar="DIR", default=str(Path("reports") / "suite"),
+                   help="output directory (default reports/suite)")
+    p.add_argument("--readme-snippet", metavar="PATH", help="also write the README snippet (the verdict matrix)")
+    p.set_defaults(func=commands.cmd_suite)

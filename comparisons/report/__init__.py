@@ -13,7 +13,7 @@ May import: `comparisons.run`, `comparisons.metrics`, `comparisons.units`, `comp
 """
 
 from .claims import Claim, check_claims
-from .comparison import run_comparison
+from .comparison import Prepared, assemble, prepare_comparison, run_comparison
 from .document import dumps, metrics_document, reproducible_part
 from .figures import HEADLINE, FigureInfo, write_figures
 from .spec import PAPER_MODELS, ClearanceStudy, Comparison, WorkPrecision
@@ -22,6 +22,6 @@ from .tables import discrepancy_table, equation_corrections, summary_text
 from .write import ReportFiles, write_report
 
 __all__ = ["Claim", "ClearanceStudy", "Comparison", "ComparisonResult", "FigureInfo", "HEADLINE", "PAPER_MODELS",
-           "PairResult", "ReportFiles", "WorkPrecision", "WorkPrecisionPoint", "check_claims", "discrepancy_table",
-           "dumps", "equation_corrections", "metrics_document", "reproducible_part", "run_comparison", "summary_text",
+           "PairResult", "Prepared", "ReportFiles", "WorkPrecision", "WorkPrecisionPoint", "assemble", "check_claims", "discrepancy_table",
+           "dumps", "equation_corrections", "metrics_document", "prepare_comparison", "reproducible_part", "run_comparison", "summary_text",
            "write_figures", "write_report"]

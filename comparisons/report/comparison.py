@@ -5,9 +5,9 @@ from __future__ import annotations
 
 import os
 import time
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from datetime import datetime, timezone
-from typing import Any
+from typing import Any, Mapping
 
 from analytic.case import Case
 from analytic.errors import BearingError
@@ -19,8 +19,27 @@ from ..run.provenance import machine_info, source_state
 from ..run.runner import Events, Outcome, run_jobs
 from ..units import load_case, load_run, load_tolerances
 from .plan import Plan, _one_line, plan_runs
+from .regime import regime_facts
 from .spec import PAPER_MODELS, Comparison
 from .results import ComparisonResult, PairResult, WorkPrecisionPoint, case_key
+
+
+@dataclass
+class Prepared:
+    """A comparison checked and planned: its case, tolerance overrides and jobs (`plan.jobs`), before any run."""
+
+    comparison: Comparison
+    case: Case
+    tolerance_overrides: dict[str, dict[str, float]]
+    plan: Plan
+
+
+def prepare_comparison(comp: Comparison) -> Prepared:
+    """Check every input (one-line `BearingError`s) and plan the runs; the case file's ``[run.reference]``
+    options join the comparison's own."""
+    case, tol_overrides, models, explicit = _inputs(comp)
+    comp = replace(comp, reference_options={**load_run(comp.case).reference, **comp.reference_options})
+    return Prepared(comp, case, tol_overrides, plan_runs(comp, case, models, explicit))
 
 
 def run_comparison(comp: Comparison, jobs: int | None = None, timeout: float | None = 120.0,
@@ -34,12 +53,17 @@ def run_comparison(comp: Comparison, jobs: int | None = None, timeout: float | N
     wall0 = time.perf_counter()
     started = datetime.now(timezone.utc)
     jobs = jobs if jobs is not None else max(1, min(2, os.cpu_count() or 1))
-    case, tol_overrides, models, explicit = _inputs(comp)
-    comp = replace(comp, reference_options={**load_run(comp.case).reference, **comp.reference_options})
-    plan = plan_runs(comp, case, models, explicit)
-    outcomes = run_jobs(list(plan.jobs.values()), workers=jobs, timeout=timeout, events=progress)
-    t_runs = time.perf_counter() - wall0
-    _measure_pairs(plan, outcomes, tol_overrides)
+    prep = prepare_comparison(comp)
+    outcomes = run_jobs(list(prep.plan.jobs.values()), workers=jobs, timeout=timeout, events=progress)
+    return assemble(prep, outcomes, started, wall0, time.perf_counter() - wall0, jobs)
+
+
+def assemble(prep: Prepared, outcomes: Mapping[str, Outcome], started: datetime, wall0: float, t_runs: float,
+             jobs: int) -> ComparisonResult:
+    """The `ComparisonResult` of a prepared comparison from the outcomes of its jobs (by the plan's keys):
+    every pair measured, the work-precision points, the paper's models, the clearance study and the claims."""
+    comp, case, plan = prep.comparison, prep.case, prep.plan
+    _measure_pairs(plan, outcomes, prep.tolerance_overrides)
     timing = {
         "started_utc": started.isoformat(timespec="seconds"),
         "finished_utc": datetime.now(timezone.utc).isoformat(timespec="seconds"),
@@ -50,13 +74,15 @@ def run_comparison(comp: Comparison, jobs: int | None = None, timeout: float | N
         "machine": machine_info(),
         "source": source_state(),
     }
-    result = ComparisonResult(comp, case, tol_overrides, plan.pairs, {k: outcomes[k] for k in plan.jobs if k.startswith("ref:")},
+    result = ComparisonResult(comp, case, prep.tolerance_overrides, plan.pairs,
+                              {k: outcomes[k] for k in plan.jobs if k.startswith("ref:")},
                               _paper_models(comp, case, outcomes), _work_precision(comp, plan, outcomes),
                               _clearance(plan, outcomes), timing)
     if comp.claims:
         from .claims import check_claims
 
         result.claims = check_claims(result)
+    result.regime = regime_facts(result)
     result.timing["total_wall_time_s"] = result.timing["comparison_wall_time_s"] = time.perf_counter() - wall0
     return result
 
@@ -73,7 +99,7 @@ def _inputs(comp: Comparison) -> tuple[Case, dict[str, dict[str, float]], list[s
     return case, tol_overrides, models, explicit
 
 
-def _measure_pairs(plan: Plan, outcomes: dict[str, Outcome], tol_overrides: dict[str, dict[str, float]]) -> None:
+def _measure_pairs(plan: Plan, outcomes: Mapping[str, Outcome], tol_overrides: dict[str, dict[str, float]]) -> None:
     """Each pending pair's status, trajectories and metrics against its aligned reference."""
     ref_cache: dict = {}
     for pair in plan.pairs:
@@ -102,7 +128,7 @@ def _measure(pair: PairResult, ref: Trajectory, tr: Trajectory, overrides: dict[
         pair.versions = {**pair.versions, **{str(k): str(v) for k, v in pair.trajectory.meta.get("versions", {}).items()}}
 
 
-def _work_precision(comp: Comparison, plan: Plan, outcomes: dict[str, Outcome]) -> list[WorkPrecisionPoint]:
+def _work_precision(comp: Comparison, plan: Plan, outcomes: Mapping[str, Outcome]) -> list[WorkPrecisionPoint]:
     """Each work-precision run's swing-end and q2 errors against the first seconds of its aligned reference."""
     wp: list[WorkPrecisionPoint] = []
     for name, f, settings, key, aligned in plan.work_precision:
@@ -122,7 +148,7 @@ def _work_precision(comp: Comparison, plan: Plan, outcomes: dict[str, Outcome]) 
     return wp
 
 
-def _paper_models(comp: Comparison, case: Case, outcomes: dict[str, Outcome]) -> dict[str, Trajectory]:
+def _paper_models(comp: Comparison, case: Case, outcomes: Mapping[str, Outcome]) -> dict[str, Trajectory]:
     """The paper's models on the case itself (for the claims): the reference and the one-angle models."""
     out: dict[str, Trajectory] = {}
     ref_case = outcomes[case_key(case)]
@@ -135,7 +161,7 @@ def _paper_models(comp: Comparison, case: Case, outcomes: dict[str, Outcome]) ->
     return out
 
 
-def _clearance(plan: Plan, outcomes: dict[str, Outcome]) -> list[dict[str, Any]]:
+def _clearance(plan: Plan, outcomes: Mapping[str, Outcome]) -> list[dict[str, Any]]:
     out = []
     for ratio, key, err in plan.clearance:
         o = outcomes.get(key) if key else None

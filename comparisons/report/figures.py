@@ -230,11 +230,11 @@ def _finish_with_error_panel(fig, a1, a2, result: ComparisonResult, metric: str,
         a2.axhspan(-tol, tol, color="0.88", zorder=0, label="tolerance ±" + tol_text.format(tol=tol))
     a1.set_ylabel(top_label)
     a1.set_title(title)
-    a1.legend(fontsize=8, ncol=3)
     a2.set_ylabel(bottom_label)
     a2.set_xlabel("t (s)")
-    if a2.get_legend_handles_labels()[0]:
-        a2.legend(fontsize=8, ncol=3)
+    for a in (a1, a2):
+        if a.get_legend_handles_labels()[0]:
+            a.legend(fontsize=8, ncol=3)
     for a in (a1, a2):
         a.grid(alpha=0.3)
     fig.tight_layout()
@@ -311,7 +311,7 @@ class FigureInfo:
     caption: str
 
 
-def write_figures(result: ComparisonResult, figdir: Path, jobs: int = 2) -> list[FigureInfo]:
+def write_figures(result: ComparisonResult, figdir: Path, jobs: int = 2, dpi: int = plotting.DPI) -> list[FigureInfo]:
     """Every figure as a PNG in `figdir`, drawn by `jobs` processes; PNGs there that this report does
     not draw are removed afterwards (each PNG is replaced atomically, so an interrupted run never
     leaves a half-written or missing figure)."""
@@ -347,7 +347,7 @@ def write_figures(result: ComparisonResult, figdir: Path, jobs: int = 2) -> list
             return f"{type(exc).__name__}: {exc}"
         if fig is None:
             return "none"
-        plotting.save(fig, figdir / name)
+        plotting.save(fig, figdir / name, dpi=dpi)
         return ""
 
     outcomes = run_jobs([Job(spec[0], render, (i,), label=f"figure {spec[0]}") for i, spec in enumerate(specs)],

@@ -61,6 +61,9 @@ def report_html(result: ComparisonResult, figures: Sequence[FigureInfo]) -> str:
 
     if HEADLINE in figs:
         parts.append(figure(figs[HEADLINE]))
+    if result.regime:
+        parts += ['<h2 id="regime">The exact model in this regime</h2>',
+                  "<ul>" + "".join(f"<li>{html.escape(f.text)}.</li>" for f in result.regime) + "</ul>"]
     h, rows, ver = discrepancy_table(result)
     parts += ['<h2 id="discrepancy">Discrepancy table</h2>',
               "<p>One row per metric, one column per model or engine: ✓ (green) within tolerance, ✗ (red) outside, "

@@ -40,6 +40,8 @@ def report_markdown(result: ComparisonResult, figures: Sequence[FigureInfo]) -> 
     out += intro(result) + [""]
     if HEADLINE in figs:
         out += [f"![{figs[HEADLINE].title}]({figs[HEADLINE].file})", "", f"*{figs[HEADLINE].caption}*", ""]
+    if result.regime:
+        out += ["## The exact model in this regime", "", *[f"* {f.text}." for f in result.regime], ""]
     h, rows, _ = discrepancy_table(result)
     out += ["## Discrepancy table", "",
             "One row per metric (definitions and the derivation of each tolerance below), one column per model or "

@@ -79,6 +79,7 @@ class ComparisonResult:
     clearance: list[dict[str, Any]]
     timing: dict[str, Any]
     claims: list[Any] = field(default_factory=list)
+    regime: list[Any] = field(default_factory=list)  # `regime.RegimeFact`s of the reference on the case
 
     @property
     def reference(self) -> Trajectory | None:

@@ -9,6 +9,7 @@ from pathlib import Path
 
 from analytic.trajectory import atomic_write
 
+from .. import plotting
 from .document import dumps, metrics_document
 from .figures import FigureInfo, write_figures
 from .html import report_html
@@ -25,12 +26,12 @@ class ReportFiles:
 
 
 def write_report(result: ComparisonResult, outdir: str | Path, snippet: str | Path | None = None,
-                 snippet_root: str | Path | None = None, jobs: int | None = None) -> ReportFiles:
-    """Write figures, metrics.json, report.md and index.html into `outdir` (and the README snippet if asked)."""
+                 snippet_root: str | Path | None = None, jobs: int | None = None, dpi: int = plotting.DPI) -> ReportFiles:
+    """Write figures (at `dpi`), metrics.json, report.md and index.html into `outdir` (and the README snippet if asked)."""
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
-    figures = write_figures(result, outdir / "figures", jobs=result.timing.get("jobs", 2) if jobs is None else jobs)
+    figures = write_figures(result, outdir / "figures", jobs=result.timing.get("jobs", 2) if jobs is None else jobs, dpi=dpi)
     result.timing["figures_wall_time_s"] = time.perf_counter() - t0
     result.timing["total_wall_time_s"] = result.timing.get("comparison_wall_time_s", result.timing["total_wall_time_s"]) + result.timing["figures_wall_time_s"]
     doc = metrics_document(result, figures)

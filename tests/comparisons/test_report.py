@@ -2,8 +2,6 @@
 on a short run of one engine and one model, and the HTML in a real headless browser."""
 
 import json
-import shutil
-import tempfile
 import textwrap
 from html.parser import HTMLParser
 from pathlib import Path
@@ -16,6 +14,7 @@ from comparisons.formatting import md_table
 from comparisons.metrics import CATALOGUE
 from comparisons.report import ClearanceStudy, Comparison, WorkPrecision, check_claims, run_comparison
 from comparisons.run import registry
+from tests.browser import console_problems, headless_chromium
 from tests.fake_engines import FAILING, MISSING
 
 ENGINE = next((e for e in ("exudyn", "pymunk-tangent", "pymunk-ring") if e in registry.available()), None)
@@ -228,43 +227,17 @@ def test_equation_corrections_table(tmp_path):
 
 
 # --------------------------------------------------------------------------- in a real browser
-def _browser():
-    try:
-        from selenium import webdriver
-        from selenium.webdriver.chrome.service import Service
-    except ImportError:
-        pytest.skip("selenium is not installed")
-    binary = next((shutil.which(b) for b in ("chromium", "chromium-browser", "google-chrome") if shutil.which(b)), None)
-    driver = shutil.which("chromedriver")
-    if not binary or not driver:
-        pytest.skip("chromium or chromedriver not installed (apt-get install -y chromium chromium-driver)")
-    opts = webdriver.ChromeOptions()
-    for arg in ("--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
-                "--disable-component-update", "--disable-sync", "--no-first-run"):
-        opts.add_argument(arg)
-    profile = tempfile.mkdtemp(prefix="bc-chromium-")
-    opts.add_argument(f"--user-data-dir={profile}")
-    opts.binary_location = binary
-    opts.set_capability("goog:loggingPrefs", {"browser": "ALL"})
-    return webdriver.Chrome(options=opts, service=Service(driver)), profile
-
-
 def test_html_report_in_a_headless_browser(short):
     _, files = short
-    browser, profile = _browser()
-    try:
+    with headless_chromium() as browser:
         browser.get(files.index.resolve().as_uri())
         assert browser.execute_script("return document.readyState") == "complete"
         assert "bearing-crosscheck report" in browser.title
         images = browser.execute_script(
             "return Array.from(document.images).map(i => [i.getAttribute('src'), i.complete, i.naturalWidth])")
         assert images and all(ok and width > 100 for _, ok, width in images), images
-        errors = [e for e in browser.get_log("browser") if e["level"] in ("SEVERE", "WARNING")]
-        assert not errors, errors
+        assert not console_problems(browser)
         assert browser.execute_script("return document.querySelectorAll('#discrepancy ~ div table').length") > 0
-    finally:
-        browser.quit()
-        shutil.rmtree(profile, ignore_errors=True)
 
 
 # --------------------------------------------------------------------------- the committed example
