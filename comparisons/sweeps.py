@@ -261,13 +261,13 @@ def write_table(rows: Sequence[Mapping[str, Any]], out: Path) -> None:
 def summary_figure(rows: Sequence[Mapping[str, Any]], param: str, path: Path) -> None:
     """Each metric against one swept parameter, a line per model (other parameters: first value)."""
     from analytic.case import DIMENSIONS
-    from engines.base import SETTING_UNITS
+    import engines
 
     from . import plotting
     from .units import engine_setting, to_si
 
     setting = "." in param
-    unit = SETTING_UNITS.get(param.split(".", 1)[1]) if setting else DIMENSIONS.get(param, (None, None))[1]
+    unit = engines.setting_unit(*param.split(".", 1)) if setting else DIMENSIONS.get(param, (None, None))[1]
 
     def value_of(v: Any) -> Any:
         """The SI value of a case key; an engine setting as the engine gets it (a number, or a word);

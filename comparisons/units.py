@@ -21,7 +21,6 @@ from typing import Any, Mapping
 from analytic.case import DIMENSIONS, Case
 from analytic.errors import CaseError
 import engines
-from engines.base import SETTING_UNITS
 
 CASES_DIR = Path(__file__).parent / "cases"
 _META_KEYS = ("name", "source")
@@ -80,9 +79,10 @@ def to_si(key: str, value: Any, dimension: str | None, unit: str | None) -> floa
 
 
 def engine_setting(key: str, value: Any) -> Any:
-    """An engine setting (`key` = ``engines.<engine>.<setting>``): a quantity to SI in the unit
-    `engines.base.SETTING_UNITS` gives, a plain number as SI; booleans and words (``true``,
-    ``bristle``) as given, for the engine to check against the type of its default."""
+    """An engine setting (`key` = ``engines.<engine>.<setting>``): a quantity to SI in the unit the
+    adapter's ``setting_units`` gives (a quantity for a setting without a unit is an error), a plain
+    number as SI; booleans and words (``true``, ``bristle``) as given, for the engine to check
+    against the type of its default."""
     if isinstance(value, (bool, int, float)):
         return value
     if isinstance(value, str) and value.strip().isidentifier():
@@ -91,7 +91,11 @@ def engine_setting(key: str, value: Any) -> Any:
         return float(value)  # a bare number (also as text, from --set or --param): SI
     except (TypeError, ValueError):
         pass
-    unit = SETTING_UNITS.get(key.rsplit(".", 1)[-1])
+    engine, setting = key.split(".")[-2:] if key.count(".") >= 1 else ("", key)
+    unit = engines.setting_unit(engine, setting)
+    if unit is None:
+        raise CaseError(key, f"{value!r}: {setting} is not a numerical setting of {engine or 'an engine'} with a unit; "
+                        "give a plain number or a word")
     return to_si(key, value, unit, unit)
 
 

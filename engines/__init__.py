@@ -33,3 +33,17 @@ def entry_points() -> dict[str, metadata.EntryPoint]:
 def names() -> list[str]:
     """The registered engine names, sorted."""
     return list(entry_points())
+
+
+def setting_unit(engine: str, setting: str) -> str | None:
+    """The SI unit of `engine`'s numerical `setting` ("" for a pure number; None: not a registered
+    engine, or not a numerical setting of it)."""
+    ep = entry_points().get(engine)
+    if ep is None:
+        return None
+    from .base import setting_units
+
+    try:
+        return setting_units(ep.load()).get(setting)
+    except Exception:  # an adapter that does not load is reported where it runs
+        return None

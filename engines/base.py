@@ -10,6 +10,13 @@ An adapter is a class, registered under the entry-point group ``bearing_crossche
 * ``capabilities``: a :class:`Capabilities` saying what the engine can represent;
 * ``versions() -> dict[str, str]``: engine and library versions, recorded in every result;
 * ``default_settings(case) -> dict``: engine-native numerical settings derived from the case;
+* ``setting_units``: the SI unit of each numerical setting but ``dt`` ("" for a pure number), and
+  ``zero_means``: the numerical settings for which 0 is meaningful, with what it means (class
+  attributes, `setting_units`);
+* optionally, for the settings machinery of :func:`resolve_settings`: ``presets(case)`` (named
+  sets of settings, the default one named by the ``preset`` setting), ``derived_settings(case,
+  settings)`` (defaults that follow other settings, e.g. the step) and ``check_settings(case,
+  settings)`` (the engine's own bounds, one-line `CaseError`);
 * ``aligned_parameters(case, settings) -> dict[str, float]``: the case as the engine sees it;
 * ``aligned_case(case) -> Case``: the case with the simplifications the engine imposes (for
   example ``mu_static = mu_kinetic`` for a single friction coefficient), so the harness runs
@@ -19,7 +26,8 @@ An adapter is a class, registered under the entry-point group ``bearing_crossche
 A stepping engine subclasses :class:`StepEngine` and implements, in order:
 
 1. ``name``, ``description``, ``capabilities`` and ``requires`` class attributes and ``versions()``;
-2. ``default_settings(case)``: must contain ``dt`` (the step, s); every other key is engine-native;
+2. ``default_settings(case)``: must contain ``dt`` (the step, s) and, with presets, ``preset``
+   (the default one's name); every other key is engine-native;
 3. ``_build(case, settings) -> tuple[float, ...]``: create the world, the journal at its initial
    state; return the record of t = 0 (below);
 4. ``_advance(samples, per_sample, dt, out)``: the hot loop, in the engine's own terms: take
@@ -38,9 +46,9 @@ Only the stepping runs per step in Python; everything derived from the state is 
 chunk of samples at a time (1 % of the run), which also sets how often progress is reported
 and how far past a failure an engine runs before it is stopped.
 
-The base does the bookkeeping: settings validation (unknown keys, non-positive steps),
-sampling on the uniform grid, a progress callback, non-finite detection, wall time, versions
-and the ``meta`` fields common to all engines.  Engines import only the problem's types
+The base does the bookkeeping: the settings (:func:`resolve_settings`: presets, derived defaults,
+unknown keys, types and bounds), sampling on the uniform grid, a progress callback, non-finite
+detection, wall time, versions and the ``meta`` fields common to all engines.  Engines import only the problem's types
 (`Case`, `Trajectory`, errors) from `analytic`, never its equations.
 """
 
@@ -62,14 +70,18 @@ from analytic.trajectory import uniform_grid as sample_grid
 
 Progress = Callable[[float, float], None]  # (t_done, t_end)
 
-#: The SI unit of every numerical engine setting ("" for a pure number).  Settings are SI
-#: magnitudes; a case file or ``--set`` may give one in any unit of its dimension ("0.2 ms"),
-#: which `comparisons.units` converts and checks with this table.
-SETTING_UNITS = {
-    "dt": "s", "contact_stiffness": "N/m", "contact_damping": "N*s/m", "friction_zone": "m/s",
-    "bristle_stiffness": "N/m", "bristle_damping": "N*s/m", "collision_slop": "m", "stick_speed": "m/s",
-    "spectral_radius": "", "collision_bias": "", "iterations": "", "segments": "",
-}
+#: The unit of the one setting every engine has, its step.  Each adapter lists the SI unit of its
+#: other numerical settings in its ``setting_units`` ("" for a pure number): settings are SI
+#: magnitudes, and a case file or ``--set`` may give one in any unit of its dimension ("0.2 ms"),
+#: which `comparisons.units` converts and checks with `setting_units`.  An adapter's ``zero_means``
+#: names the numerical settings for which 0 is meaningful, with what it means; every other number
+#: must be positive.  Upper bounds are the engine's (``check_settings``).
+SETTING_UNITS = {"dt": "s"}
+
+
+def setting_units(engine: Any) -> dict[str, str]:
+    """The SI unit of every numerical setting of `engine` (an adapter class or instance)."""
+    return {**SETTING_UNITS, **getattr(engine, "setting_units", {})}
 
 
 @dataclass(frozen=True)
@@ -100,12 +112,15 @@ class Capabilities:
     two_angles: bool = True  # reports q1 (contact angle)
 
 
-def merge_settings(name: str, defaults: Mapping[str, Any], case: Case, overrides: Mapping[str, Any]) -> dict[str, Any]:
+def merge_settings(name: str, defaults: Mapping[str, Any], case: Case, overrides: Mapping[str, Any],
+                   zero_means: Mapping[str, str] | None = None) -> dict[str, Any]:
     """Defaults, then the case file's ``[engines.<name>]`` table, then keyword overrides.
 
-    Unknown keys, values of another type than the default's, non-finite or non-positive
-    numbers and fractional counts raise a one-line `CaseError`; upper bounds are the engine's.
+    Unknown keys, values of another type than the default's, non-finite or negative numbers, zero
+    where `zero_means` (the adapter's) does not allow it and fractional counts raise a one-line
+    `CaseError`; upper bounds are the engine's.  Presets and derived defaults: :func:`resolve_settings`.
     """
+    zero_means = zero_means or {}
     settings = dict(defaults)
     for source in (case.engines.get(name, {}), overrides):
         for key, value in source.items():
@@ -122,7 +137,9 @@ def merge_settings(name: str, defaults: Mapping[str, Any], case: Case, overrides
                     number = float(value)
                 except (TypeError, ValueError):
                     raise CaseError(f"engines.{name}.{key}", f"expected a number, got {value!r}") from None
-                if not math.isfinite(number) or number <= 0:
+                if key in zero_means and math.isfinite(number) and number < 0:
+                    raise CaseError(f"engines.{name}.{key}", f"must be zero ({zero_means[key]}) or positive, got {value!r}")
+                if not math.isfinite(number) or (number <= 0 and key not in zero_means):
                     raise CaseError(f"engines.{name}.{key}", f"must be a positive finite number, got {value!r}")
                 if kind is int and not number.is_integer():
                     raise CaseError(f"engines.{name}.{key}", f"must be a whole number, got {value!r}")
@@ -133,16 +150,49 @@ def merge_settings(name: str, defaults: Mapping[str, Any], case: Case, overrides
     return settings
 
 
+def resolve_settings(engine: Any, case: Case, overrides: Mapping[str, Any] | None = None) -> dict[str, Any]:
+    """The settings a run of `engine` on `case` uses, every one checked (one-line `CaseError`).
+
+    In order: the engine's defaults; the preset its ``preset`` setting names, if it has presets
+    (``engine.presets(case)``: name -> the settings that differ from the defaults); the case's
+    ``[engines.<name>]`` table; `overrides`.  Then each default that follows another setting
+    (``engine.derived_settings(case, settings)``, e.g. a threshold per step) is derived again from
+    the settings in force, unless the table, the overrides or the preset give it; last the engine's
+    own bounds (``engine.check_settings(case, settings)``).  Explicit settings override the preset.
+    """
+    overrides = dict(overrides or {})
+    defaults = engine.default_settings(case)
+    given = {**case.engines.get(engine.name, {}), **overrides}
+    fixed = set(given)
+    presets = engine.presets(case) if hasattr(engine, "presets") else {}
+    if presets:
+        chosen = given.get("preset", defaults["preset"])
+        if not isinstance(chosen, str) or chosen not in presets:
+            raise CaseError(f"engines.{engine.name}.preset", f"expected one of {', '.join(presets)}, got {chosen!r}")
+        defaults = {**defaults, **presets[chosen]}
+        fixed |= set(presets[chosen])
+    settings = merge_settings(engine.name, defaults, case, overrides, getattr(engine, "zero_means", None))
+    if hasattr(engine, "derived_settings"):
+        settings.update({k: v for k, v in engine.derived_settings(case, settings).items() if k not in fixed})
+    if hasattr(engine, "check_settings"):
+        engine.check_settings(case, settings)
+    return settings
+
+
 def prepare_run(engine: Any, case: Case, t_end: float, sample_dt: float,
                 overrides: Mapping[str, Any]) -> tuple[dict[str, Any], np.ndarray, float, int]:
     """(settings, output grid, step dt, steps per sample), every input checked."""
-    settings = merge_settings(engine.name, engine.default_settings(case), case, overrides)
+    settings = resolve_settings(engine, case, overrides)
     grid = sample_grid(t_end, sample_dt)
     dt = float(settings["dt"])
     per_sample = max(1, int(round(sample_dt / dt)))
     if abs(per_sample * dt - sample_dt) > 1e-9 * sample_dt:
         raise CaseError(f"engines.{engine.name}.dt", f"sample_dt {sample_dt:g} s must be a whole multiple of the step {dt:g} s")
     return settings, grid, dt, per_sample
+
+
+#: What `StepEngine._outputs` returns, in order (module docstring, step 5).
+OUTPUTS = ("q1", "q2", "q1dot", "q2dot", "normal_force", "slip", "sticking", "contact_fraction")
 
 
 class StepEngine:
@@ -159,13 +209,27 @@ class StepEngine:
     def default_settings(self, case: Case) -> dict[str, Any]:  # pragma: no cover - abstract
         raise NotImplementedError
 
+    def presets(self, case: Case) -> dict[str, dict[str, Any]]:
+        """Named sets of settings (none by default; see `resolve_settings`)."""
+        return {}
+
+    def derived_settings(self, case: Case, settings: Mapping[str, Any]) -> dict[str, Any]:
+        """Defaults that follow other settings, from the settings in force (none by default)."""
+        return {}
+
+    def check_settings(self, case: Case, settings: Mapping[str, Any]) -> None:
+        """The engine's own bounds on its settings: raise a one-line `CaseError` (none by default)."""
+
     def aligned_parameters(self, case: Case, settings: Mapping[str, Any] | None = None) -> dict[str, float]:
         """Engine-native values; by default the settings themselves."""
         return dict(settings if settings is not None else self.default_settings(case))
 
-    def aligned_case(self, case: Case) -> Case:
-        """The case with the simplifications this engine imposes (none by default)."""
-        return case
+    def aligned_case(self, case: Case, **overrides: Any) -> Case:
+        """The case with the simplifications this engine imposes with these settings: by default
+        mu_static = mu_kinetic where `run_capabilities` has one friction coefficient, else none."""
+        if self.run_capabilities(resolve_settings(self, case, overrides)).static_and_kinetic_friction:
+            return case
+        return case.with_values(mu_static=case.mu_kinetic)
 
     def alignment_notes(self, case: Case, **overrides: Any) -> list[str]:
         """Human-readable notes on what the engine cannot represent (with these settings)."""
@@ -213,6 +277,9 @@ class StepEngine:
         finite = np.isfinite(records).all(axis=1)
         bad = int(np.argmin(finite)) if not finite.all() else None
         outputs = self._outputs(records[:bad], t[:bad])
+        if len(outputs) != len(OUTPUTS):
+            raise SimulationError(f"{self.name}: _outputs returned {len(outputs)} arrays; the contract is {len(OUTPUTS)}: "
+                                  f"{', '.join(OUTPUTS)}")
         if bad is not None:
             raise SimulationError(f"{self.name}: non-finite state at t = {t[bad]:.6g} s (step {dt:g} s too large?)")
         return outputs

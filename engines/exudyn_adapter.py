@@ -16,10 +16,12 @@ Model (written against Exudyn 1.13.6; names changed in 1.12: ``mass``/``inertia`
   bearing (hollow sphere 1, radius R, centre O): an exact circle-in-circle contact while both
   centres stay in one plane.  Normal force k delta + d delta' (delta = penetration), friction
   mu N along -v/|v|, regularized to mu N v / v_reg for |v| < v_reg (``frictionProportionalZone``);
+  its data node holds (gap, |v_t|, impact velocity, plastic overlap);
 * implicit generalized-alpha with the step ``dt``; native sensors store the body state and the
   contact force after every step, and the run is resampled onto the output grid (exact where a
   step ends on it; Exudyn shortens steps where Newton fails at a stick-slip switch, after which
-  its step ends can lie off the grid).
+  its step ends can lie off the grid).  The contact fraction of a sample is the share of the steps
+  ending in it with N > 0 (`_contact_fraction`).
 
 Outputs: q1 = atan2(x_O', -y_O') (like q2, from the downward vertical), q1' = v_O' . a2 / |OO'|
 with a2 = (cos q1, sin q1), slip = v_O' . a2 + r q2' (the velocity of the journal's material point
@@ -33,10 +35,10 @@ Two engines:
 * ``exudyn`` (:class:`ExudynHollowSphere`): one friction coefficient, the case aligned to mu_s = mu_k.
 * ``exudyn-stiction`` (:class:`ExudynStiction`): mu_s and mu_k.  Chosen by measurement
   (tests/benchmarks/README.md): after every step a Python post-step function sets the native
-  contact's ``dynamicFriction`` to mu_s if the step ended with |slip| < v_reg, else to mu_k
-  (``friction_model = "switch"``, the default; |F|/N reaches mu_s while sticking, mu_k while
-  sliding).  ``friction_model = "bristle"`` is its check: a stick spring on the integrated slip
-  (see `_bristle`), in a Python user function; 8x slower (12 s against 1.6 s for 10 s).
+  contact's ``dynamicFriction`` to mu_s if the step ended with |v_t| < v_reg (read from the
+  contact's own data node), else to mu_k (``friction_model = "switch"``, the default; |F|/N
+  reaches mu_s while sticking, mu_k while sliding).  ``friction_model = "bristle"`` is its check:
+  a stick spring on the integrated slip (see `_bristle`), in a Python user function; 7x slower.
   Exudyn calls the post-step function once per accepted step and at t = 0, as its sensors record.
 """
 
@@ -55,10 +57,14 @@ from analytic.case import Case
 from analytic.errors import CaseError, SimulationError
 from analytic.trajectory import Trajectory
 
-from .base import Capabilities, Progress, Requires, engine_meta, merge_settings, prepare_run
+from .base import Capabilities, Progress, Requires, engine_meta, prepare_run, resolve_settings
 
 _STEPS_PER_PERIOD = 40  # of the contact-angle oscillation (see default_settings)
 _DT_UNIT = 1e-4  # the default dt divides the default sampling step, 1e-4 s
+#: Exudyn's own defaults where it has one: ObjectContactSphereSphere's frictionProportionalZone
+#: 1e-3 m/s and contactDamping 0, timeIntegration.discontinuous.ignoreMaxIterations true.
+#: contactStiffness has none (0: no contact), so a stock run keeps the adapter's.
+_STOCK = {"friction_zone": 1e-3, "damping_ratio": 0.0, "discontinuous_ignore_max_iterations": True}
 AfterStep = Callable[[Any, float], None]  # (mbs, t) after every step
 Record = dict[str, list]  # per step, from a Python friction law: "stick" flags, "friction" force (N)
 
@@ -115,6 +121,13 @@ def _initial_normal_force(case: Case, mu: float) -> tuple[float, float]:
     return float(solve(-mu * direction)[3]), slip
 
 
+def _peak_load(case: Case) -> float:
+    """The load at the bottom of the first swing, m g (1 + 2 (m L^2 / (m L^2 + J)) (1 - cos A0)) (N;
+    68.2 N in the paper case), as the metrics' N tolerance writes it."""
+    share = case.mass * case.arm_length**2 / case.pivot_inertia
+    return case.weight * (1.0 + 2.0 * share * (1.0 - math.cos(case.q2_initial)))
+
+
 class _ExudynEngine:
     """The shared model and solve; subclasses choose the friction law."""
 
@@ -122,46 +135,84 @@ class _ExudynEngine:
     description = ""
     capabilities: Capabilities
     requires = Requires("exudyn")
+    setting_units = {"contact_stiffness": "N/m", "damping_ratio": "", "friction_zone": "m/s", "spectral_radius": "",
+                     "bristle_stiffness": "N/m", "bristle_damping": "N*s/m"}
+    zero_means = {"damping_ratio": "an undamped contact"}
 
     def versions(self) -> dict[str, str]:
         return {"exudyn": _exudyn()[0].config.Version(), "numpy": np.__version__, "python": platform.python_version()}
 
     def default_settings(self, case: Case) -> dict[str, Any]:
-        """Numerical settings derived from the case (SI).
+        """The expert settings, derived from the case (SI; study: tests/benchmarks/README.md, "Exudyn").
 
-        * ``contact_stiffness`` k = 100 m g / (R - r): the static penetration m g / k is 1/100 of
-          the clearance (1/1000 changes the swing ends by < 0.001 deg), and the normal vibration,
-          sqrt(k / m) / (2 pi) = 700 Hz for the paper case, is resolved by the step;
-        * ``contact_damping`` = critical, 2 sqrt(k m), with the journal's effective mass along the
-          normal, m with the arm along the normal (mid swing; 0.73 m at the 45 deg release);
-          it decides how the start-up transient rings (the journal starts at the reference's
-          N(0) = 8.0 N, not exactly the engine's): within 4 ms of the release N dips to 7.4 N at
-          critical damping, 6.3 N at 0.5 and touches zero at 0.1 of critical; from 20 ms on the
-          least N is 29.9-30.1 N at all three (the stick-slip switches do not excite it);
+        * ``preset``: ``"expert"`` (these), or ``"stock"`` (`presets`).
+        * ``contact_stiffness`` k = 1000 N_peak / (R - r), N_peak the load at the bottom of the first
+          swing (`_peak_load`; 1.34e9 N/m = 1534 m g / (R - r) in the paper case): the depth under
+          N_peak is 1e-3 of the clearance, so q1's pendulum length R - r + N / k grows by at most
+          0.1 % and f1 falls by at most 0.05 %, a tenth of the 0.5 % the q1-frequency tolerance
+          allots to contact compliance.  Implicit generalized-alpha does not have to resolve the
+          normal vibration (sqrt(k / m) / (2 pi) = 2.7 kHz, omega dt = 1.7): from 10 to 10 000
+          m g / (R - r) a run costs the same.  Softer contacts damp the chatter within each sliding
+          stretch and lower f1 (100 m g / (R - r): -0.8 %; 30: -2.2 %, outside the tolerance).  At
+          least 10 m g / (R - r) (static depth 1/10 of the clearance), else a one-line error;
+        * ``damping_ratio``: the contact damping as a fraction of critical, d = zeta 2 sqrt(k m),
+          with the journal's effective mass along the normal, m with the arm along the normal (mid
+          swing; 0.73 m at the 45 deg release); a ratio, so that it stays what it says whatever k.
+          Critical, 1: the start-up transient (the journal starts at the reference's N(0) = 8.0 N,
+          not exactly the engine's) rings least; 0.3 to 2 give the same verdicts, at 0.1 the
+          contact is lost in it, and undamped (0, Exudyn's default) the normal vibration rings on
+          (N above 4 f1: 0.8-1.0 N RMS over the reference's in 15 s);
         * ``friction_zone`` v_reg = eps_roll, the paper's eps1 (Eq. 5), the slip speed that counts
-          as zero; it is also the rolling threshold of ``phase``;
+          as zero; it is also the rolling threshold of ``phase``, and a rolling contact creeps at
+          about 0.64 v_reg (3 eps_roll and more fail the creep metric);
         * ``dt``: the sliding journal's contact angle oscillates at
           f1 = sqrt(g / ((R - r) (1 - m L^2 / (m L^2 + J)))) / (2 pi) (q1 as a pendulum of length
-          R - r with q2 free; 236 Hz for the paper case, 200-290 Hz measured over a swing); dt is
-          the largest 1e-4 s / n not above 1 / (40 f1), 1e-4 s for the paper case.  Every step
-          of the study (2.5e-5 ... 4e-4 s) meets the 0.1 deg amplitude target (0.0012 deg at
-          most), so the sampling sets the step: the sensors record per step and must sample at
-          10 kHz or faster (the q1 oscillation aliases otherwise): 1e-4 s is the fastest that does, and
-          keeps the q1 frequency within 1 % of the reference's (1.3 % at 2e-4 s, 3.6 % at
-          4e-4 s; tests/benchmarks/README.md);
+          R - r with q2 free; 236 Hz for the paper case); dt is the largest 1e-4 s / n not above
+          1 / (40 f1), 1e-4 s for the paper case.  The sensors record per step and must sample at
+          10 kHz or faster (the q1 oscillation aliases otherwise): 1e-4 s is the fastest that
+          does; it keeps f1 within 0.3 % of the reference's (5e-5 s: 0.1 % for twice the cost,
+          4e-4 s: 3.3 %, outside the tolerance);
         * ``spectral_radius`` of generalized-alpha: 0.9, Exudyn's default (light numerical damping;
-          0.6 and 1.0 change the swing ends by < 0.0001 deg).
+          0.5 to 1.0 move no verdict);
+        * ``discontinuous_ignore_max_iterations`` (Exudyn's timeIntegration.discontinuous.
+          ignoreMaxIterations): false, a step whose contact-state iteration has not converged
+          within its 5 iterations is not accepted but taken again shorter (adaptive step), as one
+          where Newton fails.  Exudyn's default, true, accepts it: at the stiff contact the friction
+          state of a stick entry can alternate from iteration to iteration, rarely and depending on
+          the last bits (exudyn on the paper case as `analytic.case.PAPER_SI` builds it, t = 3.097 s:
+          error 37 and 4.3 N in turn against the goal of 1 N; the case file's, 1 ulp apart, meets
+          none in 15 s), and the step accepted after the fifth kicks the journal off the wall
+          (N = -5.6 N: the contact lost for a sample).
         """
         m, c = case.mass, case.clearance
         f1 = math.sqrt(case.gravity / (c * (1.0 - m * case.arm_length**2 / case.pivot_inertia))) / (2.0 * math.pi)
-        k = 100.0 * case.weight / c
         return {
+            "preset": "expert",
             "dt": _DT_UNIT / math.ceil(_DT_UNIT * _STEPS_PER_PERIOD * f1 - 1e-9),
-            "contact_stiffness": k,
-            "contact_damping": 2.0 * math.sqrt(k * m),
+            "contact_stiffness": 1000.0 * _peak_load(case) / c,
+            "damping_ratio": 1.0,
             "friction_zone": case.eps_roll,
             "spectral_radius": 0.9,
+            "discontinuous_ignore_max_iterations": False,
         }
+
+    def presets(self, case: Case) -> dict[str, dict[str, Any]]:
+        """``expert`` (the defaults) and ``stock``: Exudyn's own defaults where it has one
+        (`_STOCK`: frictionProportionalZone 1e-3 m/s, contactDamping 0, unconverged contact
+        iterations accepted), the adapter's stiffness (Exudyn has none) and step.  Generalized-alpha's
+        spectral radius 0.9, modified Newton and the contact iteration's tolerance (1) and count (5)
+        are Exudyn's defaults in both; the minimum step stays 1e-3 dt (Exudyn's 1e-8 s only decides
+        how long a failing run crawls on)."""
+        return {"expert": {}, "stock": dict(_STOCK)}
+
+    def check_settings(self, case: Case, settings: Mapping[str, Any]) -> None:
+        if not settings["spectral_radius"] <= 1.0:
+            raise CaseError(f"engines.{self.name}.spectral_radius", f"must lie in (0, 1], got {settings['spectral_radius']!r}")
+        least = 10 * case.weight / case.clearance  # the weight sinks the journal 1/10 of the clearance
+        if settings["contact_stiffness"] < least * (1 - 1e-9):  # 10 m g / (R - r) itself passes, however rounded
+            sink = case.weight / settings["contact_stiffness"] / case.clearance
+            raise CaseError(f"engines.{self.name}.contact_stiffness", f"{settings['contact_stiffness']:g} N/m lets the journal sink {sink:.2g} clearances "
+                            f"under its weight; use at least 10 m g / (R - r) = {least:.9g} N/m")
 
     def aligned_case(self, case: Case) -> Case:
         return case
@@ -179,7 +230,7 @@ class _ExudynEngine:
 
     def aligned_parameters(self, case: Case, settings: Mapping[str, Any] | None = None) -> dict[str, float]:
         """The case as Exudyn sees it: every case -> engine conversion is written here, once."""
-        s = merge_settings(self.name, self.default_settings(case), case, {}) if settings is None else settings
+        s = resolve_settings(self, case) if settings is None else settings
         mu_s, mu_k = self._friction_coefficients(case)
         n0, slip0 = _initial_normal_force(case, mu_k)
         k, zone = float(s["contact_stiffness"]), float(s["friction_zone"])
@@ -194,7 +245,7 @@ class _ExudynEngine:
             "mu_kinetic": mu_k,
             "dynamicFriction": mu_s if abs(slip0) < zone else mu_k,  # at t = 0
             "contactStiffness": k,
-            "contactDamping": float(s["contact_damping"]),
+            "contactDamping": float(s["damping_ratio"]) * 2.0 * math.sqrt(k * case.mass),
             "frictionProportionalZone": zone,
             "initial_normal_force": n0,
             "initial_penetration": n0 / k,  # pre-load: O' starts at R - r + N0 / k from O
@@ -210,11 +261,7 @@ class _ExudynEngine:
     def simulate(self, case: Case, t_end: float = 15.0, sample_dt: float = 1e-4, progress: Progress | None = None, **overrides: Any) -> Trajectory:
         """Run Exudyn from the case's initial state and sample every `sample_dt` (a whole multiple of dt)."""
         settings, grid, dt, per_sample = prepare_run(self, case, t_end, sample_dt, overrides)
-        if not settings["spectral_radius"] <= 1.0:
-            raise CaseError(f"engines.{self.name}.spectral_radius", f"must lie in (0, 1], got {settings['spectral_radius']!r}")
         p = self.aligned_parameters(case, settings)
-        if p["static_penetration_over_clearance"] > 0.1:
-            raise CaseError(f"engines.{self.name}.contact_stiffness", f"{p['contactStiffness']:g} N/m lets the journal sink {p['static_penetration_over_clearance']:.2g} clearances under its weight; use at least {10 * case.weight / case.clearance:g} N/m")
         wall0 = time.perf_counter()
         mbs, ids = _build(case, p)
         after_step, record = self._friction_law(mbs, ids, case, p, settings)
@@ -277,6 +324,7 @@ def _solve(name: str, mbs: Any, settings: Mapping[str, Any], t_end: float, steps
     ti.newton.useModifiedNewton = True
     ti.minimumStepSize = 1e-3 * settings["dt"]  # give up instead of creeping on where Newton cannot converge
     ti.generalizedAlpha.spectralRadius = float(settings["spectral_radius"])
+    ti.discontinuous.ignoreMaxIterations = bool(settings["discontinuous_ignore_max_iterations"])
     if _legacy_names():
         sim.solutionSettings.writeSolutionToFile = False
         sim.solutionSettings.sensorsWritePeriod = 0.0
@@ -321,9 +369,9 @@ def _build(case: Case, p: Mapping[str, float]) -> tuple[Any, dict[str, Any]]:
     mass_marker = mbs.AddMarker(ei.MarkerBodyMass(bodyNumber=body))
     mbs.AddLoad(ei.LoadMassProportional(markerNumber=mass_marker, loadVector=[0.0, p["gravity_y"], 0.0]))
     # data: gap, |tangential velocity|, impact velocity, plastic overlap (ObjectContactSphereSphere)
-    data = mbs.AddNode(ei.NodeGenericData(initialCoordinates=[-p["initial_penetration"], abs(p["initial_slip"]), 0.0, 0.0], numberOfDataCoordinates=4))
+    ids["data"] = mbs.AddNode(ei.NodeGenericData(initialCoordinates=[-p["initial_penetration"], abs(p["initial_slip"]), 0.0, 0.0], numberOfDataCoordinates=4))
     ids["contact"] = mbs.AddObject(ei.ObjectContactSphereSphere(
-        markerNumbers=[ids["m_journal"], ids["m_bearing"]], nodeNumber=data,
+        markerNumbers=[ids["m_journal"], ids["m_bearing"]], nodeNumber=ids["data"],
         spheresRadii=[p["sphere0_radius"], p["sphere1_radius"]], isHollowSphere1=True,
         dynamicFriction=p["dynamicFriction"], frictionProportionalZone=p["frictionProportionalZone"],
         contactStiffness=p["contactStiffness"], contactDamping=p["contactDamping"],
@@ -409,29 +457,36 @@ class ExudynStiction(_ExudynEngine):
         """The native contact's settings (`_ExudynEngine.default_settings`), plus:
 
         * ``friction_model``: ``"switch"`` (default) or ``"bristle"`` (the check);
-        * ``bristle_stiffness`` k_t = the contact stiffness: the stick deflection mu_s N / k_t is
-          at most 0.15 of the static penetration;
+        * ``bristle_stiffness`` k_t = 100 m g / (R - r): the stick deflection mu_s N / k_t is
+          0.15 N / (100 m g) of the clearance, 0.2 % at the peak load.  Not the contact's
+          stiffness: the check's spring, a Python user function, rings at the stiff contact's
+          value (study, 3000 m g / (R - r): contact lost in 0.024 % of the steps, N down to -19 N);
         * ``bristle_damping`` = critical, 2 sqrt(k_t m_t), with the effective mass along the tangent
           at C, m_t = m / (1 + m (L + r)^2 / J) (arm hanging).
         """
-        s = super().default_settings(case)
         m = case.mass
         m_t = m / (1.0 + m * (case.arm_length + case.journal_radius) ** 2 / case.centroidal_inertia)
-        return {**s, "friction_model": "switch", "bristle_stiffness": s["contact_stiffness"],
-                "bristle_damping": 2.0 * math.sqrt(s["contact_stiffness"] * m_t)}
+        k_t = 100.0 * case.weight / case.clearance
+        return {**super().default_settings(case), "friction_model": "switch", "bristle_stiffness": k_t,
+                "bristle_damping": 2.0 * math.sqrt(k_t * m_t)}
+
+    def check_settings(self, case: Case, settings: Mapping[str, Any]) -> None:
+        super().check_settings(case, settings)
+        if settings["friction_model"] not in ("switch", "bristle"):
+            raise CaseError(f"engines.{self.name}.friction_model", f"expected 'switch' or 'bristle', got {settings['friction_model']!r}")
 
     def _friction_coefficients(self, case: Case) -> tuple[float, float]:
         return case.mu_static, case.mu_kinetic
 
     def aligned_parameters(self, case: Case, settings: Mapping[str, Any] | None = None) -> dict[str, float]:
-        s = merge_settings(self.name, self.default_settings(case), case, {}) if settings is None else settings
+        s = resolve_settings(self, case) if settings is None else settings
         p = super().aligned_parameters(case, s)
         if s["friction_model"] == "bristle":  # the native contact gives N only
             p.update(dynamicFriction=0.0, bristle_stiffness=float(s["bristle_stiffness"]), bristle_damping=float(s["bristle_damping"]))
         return p
 
     def alignment_notes(self, case: Case, **overrides: Any) -> list[str]:
-        if merge_settings(self.name, self.default_settings(case), case, overrides)["friction_model"] == "bristle":
+        if resolve_settings(self, case, overrides)["friction_model"] == "bristle":
             return [
                 "bristle check: a stick spring on the integrated slip (Eq. 5) holds the contact up to mu_s N, then it "
                 "slides at mu_k N until the slip reverses; no regularization zone, no transition phase"
@@ -442,16 +497,14 @@ class ExudynStiction(_ExudynEngine):
         ]
 
     def _friction_law(self, mbs: Any, ids: dict[str, Any], case: Case, p: Mapping[str, float], settings: Mapping[str, Any]) -> tuple[AfterStep | None, Record | None]:
-        model = settings["friction_model"]
-        if model == "bristle":
+        if settings["friction_model"] == "bristle":
             return _bristle(mbs, ids, case, p)
-        if model != "switch":
-            raise CaseError(f"engines.{self.name}.friction_model", f"expected 'switch' or 'bristle', got {model!r}")
         contact, zone, state = ids["contact"], p["frictionProportionalZone"], {"mu": p["dynamicFriction"]}
+        data, coordinates = ids["data"], _exudyn()[0].OutputVariableType.Coordinates
 
         def switch(mbs: Any, t: float) -> None:
-            # data[1] of the contact: |tangential velocity| at C at the end of the step
-            mu = p["mu_static"] if mbs.systemData.GetDataCoordinates()[1] < zone else p["mu_kinetic"]
+            # the contact's data node: (gap, |v_t| at C, impact velocity, plastic overlap) at the end of the step
+            mu = p["mu_static"] if mbs.GetNodeOutput(data, coordinates)[1] < zone else p["mu_kinetic"]
             if mu != state["mu"]:
                 mbs.SetObjectParameter(contact, "dynamicFriction", mu)
                 state["mu"] = mu

@@ -250,22 +250,22 @@ for name in ("exudyn", "pymunk-tangent"):
 #
 # ## Contact stiffness
 #
-# A penalty contact trades stiffness for step size.  The adapter's default makes the static
-# penetration mg / k 1 % of the clearance; 5 times softer and 10 times stiffer (damping kept at the
-# same fraction of critical):
+# A penalty contact trades stiffness for step size.  The adapter's default,
+# k0 = 1000 N_peak / (R - r) (N_peak the load at the bottom of the first swing), lets the journal
+# sink a thousandth of the clearance under that load; 5 times softer and 10 times stiffer (the
+# damping stays critical, `damping_ratio = 1`, whatever the stiffness):
 
 # %%
 stiffness = {}
 if "exudyn" in engine_runs:
     default = engine_runs["exudyn"][0]
-    k0, d0 = default.meta["settings"]["contact_stiffness"], default.meta["settings"]["contact_damping"]
+    k0 = default.meta["settings"]["contact_stiffness"]
     for f in (0.2, 1.0, 10.0):
-        tr = default if f == 1.0 else simulate("exudyn", one_mu, t_end=T_END, contact_stiffness=k0 * f,
-                                                contact_damping=d0 * math.sqrt(f))
+        tr = default if f == 1.0 else simulate("exudyn", one_mu, t_end=T_END, contact_stiffness=k0 * f)
         stiffness[f] = tr
         amp, freq, size = errors(tr, "one mu")
         sink = one_mu.weight / (k0 * f) / one_mu.clearance
-        print(f"k = {f:4.1f} k0: sinks {100 * sink:4.1f} % of the clearance; chatter {freq:+5.1f} % in frequency,"
+        print(f"k = {f:4.1f} k0: sinks {100 * sink:6.3f} % of the clearance; chatter {freq:+5.1f} % in frequency,"
               f" {size:5.1f} % in amplitude; swing-end error {amp:.4f} deg; {tr.meta['wall_time']:.2f} s wall")
     fig = plotting.compare([ref["one mu"]] + list(stiffness.values()), channels=("q1", "normal_force"),
                            labels=["coulomb (mu_s = mu_k)"] + [f"exudyn, k = {f:g} k0" for f in stiffness],

@@ -4,7 +4,7 @@ import pytest
 
 from analytic.case import PAPER_SI, Case
 from comparisons.run import contract, registry
-from engines.base import SETTING_UNITS
+from engines.base import setting_units
 
 #: Short, coarse runs: the contract checks the interface and basic physics, not accuracy.
 CONTRACT_SETTINGS = {name: {"t_end": 0.3} for name in registry.names()}
@@ -37,4 +37,5 @@ def test_every_numerical_engine_setting_has_a_unit(name):
         pytest.skip(registry.unavailable_reason(name))
     defaults = registry.get(name).default_settings(Case(**PAPER_SI, name="paper"))
     numeric = {k for k, v in defaults.items() if isinstance(v, (int, float)) and not isinstance(v, bool)}
-    assert numeric <= set(SETTING_UNITS), numeric - set(SETTING_UNITS)
+    units = setting_units(registry.adapter_class(name))
+    assert numeric <= set(units), numeric - set(units)

@@ -13,7 +13,7 @@ from typing import Any, Mapping, Sequence
 from analytic.case import Case
 from analytic.errors import BearingError, SimulationError
 from analytic.trajectory import Trajectory, json_ready
-from engines.base import merge_settings
+from engines.base import resolve_settings
 
 from .. import metrics
 from ..run import registry
@@ -110,13 +110,13 @@ def _sample_dt_for(dt: float, wanted: float) -> float:
 
 
 def plan_engines(names: Sequence[str], case: Case, sample_dt: float) -> list[EnginePlan]:
-    """Each engine's aligned case and effective settings (defaults, then the case's engines table);
+    """Each engine's aligned case and effective settings (`engines.base.resolve_settings`);
     only the adapters are needed, not their engines (the matrix runs them in other versions' layers)."""
     plans = []
     for name in names:
         sim = registry.adapter_class(name)()
         aligned = sim.aligned_case(case)
-        settings = merge_settings(name, sim.default_settings(aligned), aligned, {})
+        settings = resolve_settings(sim, aligned)
         plans.append(EnginePlan(name, aligned, settings, _sample_dt_for(float(settings["dt"]), sample_dt)))
     return plans
 

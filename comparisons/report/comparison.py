@@ -20,6 +20,7 @@ from ..run.runner import Events, Outcome, run_jobs
 from ..units import load_case, load_run, load_tolerances
 from .plan import Plan, _one_line, plan_runs
 from .regime import regime_facts
+from .sensitivity import load_studies
 from .spec import PAPER_MODELS, Comparison
 from .results import ComparisonResult, PairResult, WorkPrecisionPoint, case_key
 
@@ -83,6 +84,7 @@ def assemble(prep: Prepared, outcomes: Mapping[str, Outcome], started: datetime,
 
         result.claims = check_claims(result)
     result.regime = regime_facts(result)
+    result.sensitivity = load_studies([p.model for p in plan.pairs if p.kind == "engine"])
     result.timing["total_wall_time_s"] = result.timing["comparison_wall_time_s"] = time.perf_counter() - wall0
     return result
 

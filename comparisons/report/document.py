@@ -50,6 +50,7 @@ def metrics_document(result: ComparisonResult, figures: Sequence[FigureInfo] = (
         "pairs": pairs,
         "claims": [c.to_dict() for c in result.claims],
         "regime": [f.to_dict() for f in result.regime],
+        "sensitivity": {e: st.to_dict() for e, st in result.sensitivity.items()},
         "work_precision": [{"engine": w.engine, "dt_factor": w.factor, "settings": w.settings, "status": w.status,
                             "message": w.message if w.status != "ok" else "",
                             "swing_amplitude_error_deg": w.swing_amplitude_error, "q2_rms_error_deg": w.q2_rms_error}

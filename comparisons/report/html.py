@@ -12,6 +12,7 @@ from .document import versions
 from .figures import HEADLINE, FigureInfo
 from .markdown import intro, source_text
 from .results import ComparisonResult
+from .sensitivity import DECIDES_HEADER, decides_rows
 from .tables import (CLEARANCE_HEADER, alignment_rows, claim_rows, clearance_rows, clearance_table, discrepancy_table,
                      equation_corrections, tolerance_rows, work_precision_rows)
 
@@ -75,6 +76,11 @@ def report_html(result: ComparisonResult, figures: Sequence[FigureInfo]) -> str:
                                       for p in failed) + "</ul>")
     parts += ['<h2 id="alignment">Alignment</h2>',
               _html_table(["model", "kind", "case values changed (case → aligned)", "notes"], alignment_rows(result))]
+    if result.sensitivity:
+        parts += ['<h2 id="decides">What decides each verdict</h2>',
+                  "<p>From each engine's committed one-at-a-time sensitivity study (tests/benchmarks/bench_sensitivity.py, "
+                  "read here, not re-run): every setting over its meaningful range from the expert setup this report uses.</p>",
+                  _html_table(DECIDES_HEADER, [[c.replace("**", "") for c in row] for row in decides_rows(result.sensitivity)])]
     parts += ['<h2 id="claims">The paper\'s claims</h2>',
               _html_table(["claim", "paper", "criterion", "verdict", "numbers"], claim_rows(result), cls=["", "", "", "verdict-{value}", ""])]
     if clearance_rows(result):

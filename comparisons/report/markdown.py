@@ -11,6 +11,7 @@ from ..formatting import fmt, md_table
 from .document import versions
 from .figures import HEADLINE, FigureInfo
 from .results import ComparisonResult
+from .sensitivity import DECIDES_HEADER, decides_rows
 from .tables import (CLEARANCE_HEADER, alignment_rows, claim_rows, clearance_rows, clearance_table, discrepancy_table,
                      equation_corrections, tolerance_rows, work_precision_rows)
 
@@ -51,6 +52,11 @@ def report_markdown(result: ComparisonResult, figures: Sequence[FigureInfo]) -> 
     out += [""] if any(p.status != "ok" for p in result.pairs) else []
     out += ["## Alignment", "", "What each pair's reference run changes in the case, and what the engine cannot represent.", "",
             md_table(["model", "kind", "case values changed (case -> aligned)", "notes"], alignment_rows(result)), ""]
+    if result.sensitivity:
+        out += ["## What decides each verdict", "",
+                "From each engine's committed one-at-a-time sensitivity study (`tests/benchmarks/bench_sensitivity.py`, "
+                "read here, not re-run): every setting over its meaningful range from the expert setup this report uses.", "",
+                md_table(DECIDES_HEADER, decides_rows(result.sensitivity)), ""]
     out += ["## The paper's claims", "", md_table(["claim", "paper", "criterion", "verdict", "numbers"], claim_rows(result)), ""]
     eq_rows, note = equation_corrections()
     if clearance_rows(result):

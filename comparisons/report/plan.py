@@ -23,7 +23,7 @@ from typing import Any, Sequence
 
 from analytic.case import Case
 from analytic.errors import BearingError, EngineUnavailable
-from engines.base import merge_settings
+from engines.base import resolve_settings
 
 from ..run import registry
 from ..run.runner import Job, simulation
@@ -47,11 +47,11 @@ def _one_line(exc: BaseException) -> str:
 
 
 def engine_settings(name: str, case: Case) -> dict[str, Any] | None:
-    """The engine's effective settings on `case` (defaults, then the case's engines table), None for models."""
+    """The engine's effective settings on `case` (defaults, its preset, the case's engines table and the
+    defaults derived from them: `engines.base.resolve_settings`), None for models."""
     if registry.kind(name) != "engine":
         return None
-    sim = registry.get(name)
-    return merge_settings(name, sim.default_settings(case), case, {})
+    return resolve_settings(registry.get(name), case)
 
 
 def plan_runs(comp: Comparison, case: Case, models: Sequence[str], explicit: bool) -> Plan:

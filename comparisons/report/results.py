@@ -80,6 +80,7 @@ class ComparisonResult:
     timing: dict[str, Any]
     claims: list[Any] = field(default_factory=list)
     regime: list[Any] = field(default_factory=list)  # `regime.RegimeFact`s of the reference on the case
+    sensitivity: dict[str, Any] = field(default_factory=dict)  # `sensitivity.Study` per engine with a committed study
 
     @property
     def reference(self) -> Trajectory | None:

@@ -14,7 +14,7 @@ pytestmark = pytest.mark.skipif(registry.unavailable_reason("exudyn") is not Non
 def test_a_blown_up_engine_and_a_timed_out_engine_are_rows():
     # an undamped penalty contact at this stiffness rings until Exudyn's Newton iteration fails
     comp = Comparison(models=["exudyn", "dahl"], t_end=1.0, work_precision=None, clearance=None, claims=False,
-                      overrides={"exudyn.contact_damping": 1.0})
+                      overrides={"exudyn.damping_ratio": 0.0, "exudyn.contact_stiffness": 8.76e7})
     rows = {p.model: p for p in run_comparison(comp, jobs=2, timeout=60.0).pairs}
     assert rows["exudyn"].status == "failed" and "SolveDynamic terminated" in rows["exudyn"].message
     assert rows["dahl"].status == "ok"

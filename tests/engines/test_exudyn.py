@@ -1,7 +1,8 @@
 """Exudyn adapters (engines/exudyn_adapter.py) on the paper case against the Coulomb reference.
 
-Every tolerance comes from the study in tests/benchmarks/bench_exudyn.py (numbers in
-tests/benchmarks/README.md, section "Exudyn"); the derivation is written next to it.
+Every tolerance comes from the studies in tests/benchmarks/bench_exudyn.py and
+bench_sensitivity.py (numbers in tests/benchmarks/README.md, section "Exudyn"); the derivation is
+written next to it.
 The 10 s runs are made once per module: each engine at its defaults, each against the
 reference on its aligned case.
 """
@@ -18,8 +19,11 @@ pytest.importorskip("exudyn")
 
 from analytic.case import PAPER_SI, Case  # noqa: E402
 from analytic.errors import CaseError, SimulationError  # noqa: E402
+from comparisons.cli import main  # noqa: E402
+from comparisons.metrics import compare_pair  # noqa: E402
 import engines  # noqa: E402
-from engines.base import sample_grid  # noqa: E402
+from engines import exudyn_adapter  # noqa: E402
+from engines.base import resolve_settings, sample_grid  # noqa: E402
 from engines.exudyn_adapter import ExudynHollowSphere, ExudynStiction  # noqa: E402
 
 from tests.engines.swing_metrics import amplitude_errors, runs_against_reference, sliding_q1_frequencies, sticking_at_swing_ends, swing_ends  # noqa: E402
@@ -53,9 +57,9 @@ def test_registered_names():
 @pytest.mark.slow
 @pytest.mark.parametrize("name", ADAPTERS)
 def test_swing_end_amplitudes_match_the_reference(runs, name):
-    # 0.1 deg: the issue's requirement.  The study finds at most 0.0022 deg over all 12 swing
-    # ends for every step from 2.5e-5 to 4e-4 s, contact stiffness 30-1000 m g / (R - r),
-    # damping 0.1-1 of critical and friction zone 0.3-3 eps_roll (0.0002 / 0.0005 deg at the
+    # 0.1 deg: the issue's requirement.  The studies find at most 0.0022 deg over all 12 swing
+    # ends for every step from 2.5e-5 to 4e-4 s, contact stiffness 30-10 000 m g / (R - r),
+    # damping 0.1-2 of critical and friction zone 0.1-10 eps_roll (0.0004 / 0.0003 deg at the
     # defaults): the penalty contact and the regularization cost nothing visible in the
     # amplitude, so 0.1 deg holds with a factor of 45 and would flag a modelling error.
     tr, ref = runs[name]
@@ -67,16 +71,16 @@ def test_swing_end_amplitudes_match_the_reference(runs, name):
 @pytest.mark.slow
 @pytest.mark.parametrize("name", ADAPTERS)
 def test_journal_stays_in_contact(runs, name):
-    # N > 0 at every sample: the study's smallest N is 7.3-8.0 N at every step, within 4 ms of
-    # the release (the reference's smallest, 8.0 N, is at the release; ~30 N after 20 ms); at
-    # 0.1 of critical damping that start-up transient makes N touch 0.
-    # Depth N_max / k: N_max = 105 N (2.4 m g; the reference's 109 N) gives 0.024 clearances
-    # at k = 100 m g / (R - r), at every step; 0.05 is twice that.
+    # N > 0 at every step: the smallest N is 7.2-7.3 N within 4 ms of the release (the
+    # reference's smallest, 8.0 N, is at the release), 29.1-29.3 N after 20 ms; at 0.1 of
+    # critical damping that start-up transient makes N touch 0.
+    # Depth N_max / k: N_max = 110 N (the chatter's peaks on the 68 N load at the bottom of the
+    # first swing) gives 0.0016 clearances at k = 1000 N_peak / (R - r); 0.003 is twice that.
     tr, _ = runs[name]
-    assert np.min(tr.normal_force) > 0.0
+    assert np.min(tr.normal_force) > 0.0 and np.all(tr.contact_fraction == 1.0)
     assert "contact_lost" not in tr.events
     depth = np.max(tr.normal_force) / tr.meta["aligned_parameters"]["contactStiffness"]
-    assert depth < 0.05 * CASE.clearance
+    assert depth < 0.003 * CASE.clearance
 
 
 @pytest.mark.slow
@@ -93,28 +97,39 @@ def test_sticks_at_every_swing_end(runs, name):
 @pytest.mark.slow
 @pytest.mark.parametrize("name", ADAPTERS)
 def test_q1_oscillates_like_the_reference_while_sliding(runs, name):
-    # Few hundred Hz: the mean q1 frequency per sliding stretch is 240-243 Hz (reference 242-244).
-    # The study puts the engines 0.8 % low at the default step (0.1 % at 10x the contact
-    # stiffness: the contact depth lengthens the q1 pendulum), 1.3 % at 2e-4 s and 3.6 % at
-    # 4e-4 s; 1.5 % is about twice the default's deviation.
+    # Few hundred Hz: the mean q1 frequency per sliding stretch is 241-244 Hz (reference 242-244).
+    # The extremes over the stretches are at most 0.34 % from the reference's at the defaults
+    # (0.8 % at the soft 100 m g / (R - r): the contact depth lengthens the q1 pendulum; 3.4 % at
+    # 4e-4 s); 0.7 % is about twice the defaults' deviation.
     tr, ref = runs[name]
     f, f_ref = sliding_q1_frequencies(tr), sliding_q1_frequencies(ref)
     assert 100.0 < f.min() and f.max() < 1000.0
-    assert abs(f.min() / f_ref.min() - 1) < 0.015 and abs(f.max() / f_ref.max() - 1) < 0.015, (f, f_ref)
+    assert abs(f.min() / f_ref.min() - 1) < 0.007 and abs(f.max() / f_ref.max() - 1) < 0.007, (f, f_ref)
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("name", ADAPTERS)
 def test_sticking_ends_with_the_reference(runs, name):
     # The break-away (|F| reaching mu_s N) is where the models meet: the last rolling sample
-    # near each swing end is at most 0.3 ms (exudyn) / 0.7 ms (stiction) from the reference's
-    # at the defaults, 0.8 ms over the whole study; 1.5 ms is about twice that.  The first one
-    # is not compared: where sticking starts depends on the phase of the q1 oscillation as the
-    # slip creeps to zero, and differs by up to 9 ms over the study.
+    # near each swing end is at most 0.36 ms (exudyn) / 0.96 ms (stiction) from the reference's
+    # at the defaults; 2 ms is about twice that.  The first one is not compared: where sticking
+    # starts depends on the phase of the q1 oscillation as the slip creeps to zero, and differs
+    # by up to 9 ms over the study.
     tr, ref = runs[name]
     ends, ref_ends = stick_bounds(tr)[:, 1], stick_bounds(ref)[:, 1]
     n = min(ends.size, ref_ends.size)
-    assert n >= 12 and np.max(np.abs(ends[:n] - ref_ends[:n])) < 1.5e-3, np.round(1e3 * (ends[:n] - ref_ends[:n]), 2)
+    assert n >= 12 and np.max(np.abs(ends[:n] - ref_ends[:n])) < 2e-3, np.round(1e3 * (ends[:n] - ref_ends[:n]), 2)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ADAPTERS)
+def test_every_metric_passes(runs, name):
+    # The expert setup against the reference on the aligned case over 10 s: every metric of
+    # compare_pair within its tolerance (the contact metrics among them: no step without contact,
+    # N above 4 f1 like the reference's).
+    tr, ref = runs[name]
+    found = compare_pair(ADAPTERS[name]().aligned_case(CASE), ref, tr).metrics
+    assert not [m.name for m in found if m.passed is False]
 
 
 @pytest.mark.slow
@@ -135,9 +150,9 @@ def test_friction_reaches_its_coefficient(runs, name, mu_stick):
 @pytest.mark.slow
 @pytest.mark.parametrize("name", ADAPTERS)
 def test_energy_lost_is_the_friction_work(runs, name):
-    # E(0) - E(t) = -W + the normal damping's and the integrator's losses; measured 0.02 % of
-    # the 3.06 J lost in 10 s.  E from the paper's kinematics (|OO'| = R - r; the depth,
-    # < 1.3e-6 m, moves m g delta < 6e-5 J); 1 % leaves a factor of 50.
+    # E(0) - E(t) = -W + the normal damping's and the integrator's losses; measured 0.0002 %
+    # of the 3.06 J lost in 10 s.  E from the paper's kinematics (|OO'| = R - r; the depth,
+    # < 1e-7 m, moves m g delta < 5e-6 J); 1 % leaves a wide margin.
     tr, _ = runs[name]
     c, L, m = CASE.clearance, CASE.arm_length, CASE.mass
     vx = c * tr.q1dot * np.cos(tr.q1) + L * tr.q2dot * np.cos(tr.q2)
@@ -150,10 +165,10 @@ def test_energy_lost_is_the_friction_work(runs, name):
 
 def test_stiction_switch_matches_the_bristle_check():
     # The two stiction models against each other at the first two swing ends (2.4 s): the
-    # first and last rolling sample near each.  Over 10 s (12 swing ends) the study measures
-    # the bristle 0.2-0.9 ms later in starting to stick (it waits for the slip to change sign,
-    # the switch only for |slip| < v_reg) and at most 0.7 ms apart at the break-away;
-    # 2 ms and 1.5 ms are about twice that.
+    # first and last rolling sample near each.  The bristle starts to stick 0.9-1.2 ms later
+    # (it waits for the slip to change sign, the switch only for |slip| < v_reg; 0.2-0.9 ms
+    # over 10 s with the earlier, soft contact) and breaks away 0.1-0.2 ms later (0.7 ms over
+    # 10 s); 2 ms and 1.5 ms.
     engine = ExudynStiction()
     switch = stick_bounds(engine.simulate(CASE, 2.4))
     bristle = stick_bounds(engine.simulate(CASE, 2.4, friction_model="bristle"))
@@ -174,16 +189,85 @@ def test_alignment():
     assert len(bristle) == 1 and "stick spring" in bristle[0]
     p = stiction.aligned_parameters(CASE)
     assert (p["mu_static"], p["mu_kinetic"]) == (0.15, 0.13) and hollow.aligned_parameters(CASE)["mu_static"] == 0.13
-    assert p["static_penetration_over_clearance"] == pytest.approx(0.01)
+    # k = 1000 N_peak / (R - r): the weight sinks the journal (m g / N_peak) / 1000 clearances
+    peak = CASE.weight * (1 + 2 * CASE.mass * CASE.arm_length**2 / CASE.pivot_inertia * (1 - math.cos(CASE.q2_initial)))
+    assert peak == pytest.approx(68.25, abs=0.01)
+    assert p["static_penetration_over_clearance"] == pytest.approx(1e-3 * CASE.weight / peak)
 
 
 def test_settings_from_the_case_table_and_keywords():
     defaults = ExudynHollowSphere().default_settings(CASE)
     assert defaults["dt"] == pytest.approx(1e-4) and defaults["friction_zone"] == CASE.eps_roll
+    assert defaults["preset"] == "expert" and defaults["damping_ratio"] == 1.0
     case = CASE.with_values(engines={"exudyn": {"dt": 5e-5, "spectral_radius": 0.8}})
     tr = ExudynHollowSphere().simulate(case, 0.01, spectral_radius=0.7)
     assert tr.meta["settings"]["dt"] == 5e-5 and tr.meta["settings"]["spectral_radius"] == 0.7
     assert tr.meta["exudyn_steps"] >= 200
+
+
+def test_damping_stays_critical_whatever_the_stiffness():
+    engine = ExudynHollowSphere()
+    for k, zeta in ((8.76e7, 1.0), (1e9, 0.5)):
+        p = engine.aligned_parameters(CASE, resolve_settings(engine, CASE, {"contact_stiffness": k, "damping_ratio": zeta}))
+        assert p["contactStiffness"] == k and p["contactDamping"] == pytest.approx(zeta * 2 * math.sqrt(k * CASE.mass))
+    # the bristle check keeps its own spring, not the contact's
+    stiction = ExudynStiction().default_settings(CASE)
+    assert stiction["bristle_stiffness"] == pytest.approx(100 * CASE.weight / CASE.clearance)
+
+
+def test_stock_preset_runs_and_is_recorded():
+    # Exudyn's defaults where it has one; explicit settings override the preset
+    engine = ExudynStiction()
+    tr = engine.simulate(CASE, 0.05, preset="stock", spectral_radius=0.8)
+    settings = tr.meta["settings"]
+    assert settings["preset"] == "stock" and settings["friction_zone"] == 1e-3 and settings["damping_ratio"] == 0.0
+    assert settings["discontinuous_ignore_max_iterations"] is True and settings["spectral_radius"] == 0.8
+    assert settings["contact_stiffness"] == engine.default_settings(CASE)["contact_stiffness"]
+    assert tr.meta["aligned_parameters"]["contactDamping"] == 0.0 and tr.meta["aligned_parameters"]["frictionProportionalZone"] == 1e-3
+
+
+def test_unconverged_contact_iterations_are_not_accepted():
+    # The paper case built from PAPER_SI, one coefficient, at the default stiffness: at the stick
+    # entry near t = 3.097 s the friction state alternates from one contact iteration to the next
+    # (error 37 and 4.3 N against the goal of 1 N); accepted after Exudyn's five iterations (its
+    # default), the step kicks the journal off the wall (N = -5.6 N); refused, the step is taken
+    # again shorter.  (A rare event that depends on the last bits: the case file's paper case,
+    # 1 ulp apart in the weight, meets none in 15 s.)
+    case, engine = CASE.with_values(mu_static=CASE.mu_kinetic), ExudynHollowSphere()
+    accepted = engine.simulate(case, 3.1, discontinuous_ignore_max_iterations=True)
+    refused = engine.simulate(case, 3.1)
+    assert [e for e in accepted.meta["events"] if e["kind"] == "contact_lost"][0]["t"] == pytest.approx(3.0973, abs=2e-4)
+    assert np.min(refused.normal_force[refused.t > 0.02]) > 25.0
+
+
+def test_stiction_switch_reads_its_own_data_node(monkeypatch):
+    # The switch reads |v_t| from the contact's data node, not from an index of the system's data
+    # coordinates: with one more NodeGenericData added before the contact's (as a second contact
+    # would), the run is the same to the last bit (the system-wide index would read the gap).
+    engine = ExudynStiction()
+    alone = engine.simulate(CASE, 1.0)
+    exu = exudyn_adapter._exudyn()[0]
+    plain, data_node = exu.SystemContainer, exudyn_adapter._exudyn()[1].NodeGenericData
+
+    class WithAnotherDataNode(plain):
+        def AddSystem(self):
+            mbs = super().AddSystem()
+            mbs.AddNode(data_node(initialCoordinates=[-1.0], numberOfDataCoordinates=1))
+            return mbs
+
+    monkeypatch.setattr(exu, "SystemContainer", WithAnotherDataNode)
+    other = engine.simulate(CASE, 1.0)
+    assert np.any(alone.phase == "rolling")  # the first swing end (0.78 s) sticks
+    assert np.array_equal(alone.q1, other.q1) and np.array_equal(alone.phase, other.phase)
+
+
+def test_contact_fraction_counts_the_steps_ending_in_each_sample():
+    grid = np.array([0.0, 1.0, 2.0, 3.0])
+    # steps end at 0 (the initial record), 0.5, 1 (sample 1), 1.7, 2 (sample 2); 3 ends past the
+    # sample at 3 so that nothing ends in (2, 3]: it takes the step spanning it
+    t_steps = np.array([0.0, 0.5, 1.0, 1.7, 2.0, 3.5])
+    contact = np.array([True, False, True, True, True, False])
+    assert exudyn_adapter._contact_fraction(t_steps, contact, grid).tolist() == [1.0, 0.5, 1.0, 0.0]
 
 
 def test_meta_grid_and_coarser_sampling():
@@ -203,12 +287,27 @@ def test_meta_grid_and_coarser_sampling():
     (ExudynHollowSphere(), {"stiffness": 1e8}, "engines.exudyn.stiffness"),
     (ExudynHollowSphere(), {"spectral_radius": 1.5}, "engines.exudyn.spectral_radius"),
     (ExudynHollowSphere(), {"contact_stiffness": 1e5}, "engines.exudyn.contact_stiffness"),
+    (ExudynHollowSphere(), {"contact_damping": 1e4}, "engines.exudyn.contact_damping"),
+    (ExudynHollowSphere(), {"damping_ratio": -0.5}, "engines.exudyn.damping_ratio"),
+    (ExudynHollowSphere(), {"discontinuous_ignore_max_iterations": "maybe"}, "engines.exudyn.discontinuous_ignore_max_iterations"),
     (ExudynStiction(), {"friction_model": "lugre"}, "engines.exudyn-stiction.friction_model"),
+    (ExudynStiction(), {"preset": "tuned"}, "engines.exudyn-stiction.preset"),
 ])
 def test_bad_settings_are_one_line_case_errors(engine, settings, field):
     with pytest.raises(CaseError) as info:
         engine.simulate(CASE, 0.01, **settings)
     assert info.value.field == field and "\n" not in str(info.value)
+
+
+@pytest.mark.parametrize("setting, field", [
+    ("exudyn.preset=foo", "engines.exudyn.preset"),
+    ("exudyn-stiction.contact_stiffness=1e5 N/m", "engines.exudyn-stiction.contact_stiffness"),
+    ("exudyn.damping_ratio=-1", "engines.exudyn.damping_ratio"),
+])
+def test_bad_settings_exit_2_with_one_line(setting, field, capsys):
+    assert main(["simulate", setting.split(".", 1)[0], "--t-end", "0.01", "--set", setting]) == 2
+    err = capsys.readouterr().err.strip()
+    assert field in err and len(err.splitlines()) == 1 and "Traceback" not in err
 
 
 def test_a_failed_run_is_a_one_line_simulation_error(capfd):

@@ -1,9 +1,9 @@
 """pymunk adapters (engines/pymunk_adapter.py) on the paper case against the Coulomb reference.
 
-Every tolerance comes from the study in tests/benchmarks/bench_pymunk.py (numbers in
-tests/benchmarks/README.md, section "pymunk"); the derivation is written next to it.
-The 10 s runs are made once per module: the ring at its defaults, the tangent engine at
-its defaults and with the static/kinetic switch.
+Every tolerance comes from the studies in tests/benchmarks/bench_pymunk.py and
+bench_sensitivity.py (numbers in tests/benchmarks/README.md, section "pymunk"); the derivation
+is written next to it.  The 10 s runs are made once per module: the ring at its defaults, the
+tangent engine at its defaults and with the static/kinetic switch.
 """
 
 from __future__ import annotations
@@ -18,7 +18,10 @@ pytest.importorskip("pymunk")
 from analytic.runners import coulomb as coulomb_run  # noqa: E402
 from analytic.case import PAPER_SI, Case  # noqa: E402
 from analytic.errors import CaseError, SimulationError  # noqa: E402
+from comparisons.cli import main  # noqa: E402
+from comparisons.metrics import compare_pair  # noqa: E402
 import engines  # noqa: E402
+from engines.base import resolve_settings  # noqa: E402
 from engines.pymunk_adapter import PymunkRing, PymunkTangent  # noqa: E402
 
 from tests.engines.swing_metrics import amplitude_errors, runs_against_reference, slow_q1_error, sliding_q1_frequencies, sticking_at_swing_ends  # noqa: E402
@@ -38,13 +41,23 @@ def runs():
     return runs_against_reference({key: (cls(), overrides) for key, (cls, overrides) in RUNS.items()}, CASE, T_END)
 
 
+def metrics(engine, tr, ref, **overrides):
+    """{name: Metric} of `tr` against `ref`, the reference on the engine's aligned case."""
+    return {m.name: m for m in compare_pair(engine.aligned_case(CASE, **overrides), ref, tr).metrics}
+
+
+def reference(t_end, **overrides):
+    return coulomb_run.simulate(PymunkTangent().aligned_case(CASE, **overrides), t_end)
+
+
 @pytest.mark.parametrize("key", RUNS)
 def test_swing_end_amplitudes_match_the_reference(runs, key):
-    # 0.1 deg: the issue's requirement.  The study finds the error first order in dt and
-    # growing linearly in time; at the default dt = 1e-4 s it reaches 0.037 deg (tangent,
-    # with or without switch) and 0.052 deg (ring, the same for 64 <= N <= 1024) at the
-    # 12th swing end, 0.077 / 0.114 deg at dt = 2e-4 s.  So 0.1 deg holds at the default
-    # with a factor 2-2.7, and would not at twice the step for the ring.
+    # 0.1 deg: the issue's requirement.  The ring's contact (elasticity 0) removes each step the
+    # approach velocity of the turning normal, a loss first order in dt that grows linearly in
+    # time: 0.052 deg at the 12th swing end at dt = 1e-4 s (the same for 64 <= N <= 1024), 0.114
+    # deg at 2e-4 s.  The tangent's elasticity 1 - dt / T1 keeps (1 - e) / (1 + e) = dt / (2 T1)
+    # of that loss: 0.0003 deg (0.0007 with the switch).  So 0.1 deg holds with a factor 1.9
+    # for the ring and 150 for the tangent engine.
     tr, ref = runs[key]
     err = amplitude_errors(tr, ref)
     assert err.size >= 12  # 10 s = 12 full half swings of the 1.5 s pendulum
@@ -53,16 +66,18 @@ def test_swing_end_amplitudes_match_the_reference(runs, key):
 
 @pytest.mark.parametrize("key", RUNS)
 def test_journal_stays_in_contact(runs, key):
-    # Depth |OO'| - (R - r): the slop (1e-3 of the clearance) plus the drift of a step,
-    # L w^2 dt^2 / 2 (O' moves on an arc about B* while the contact holds its velocity
-    # along the tangent), of which collision_bias removes 5 % per step: at most
+    # Depth |OO'| - (R - r) at elasticity 0 (the ring): the slop (1e-3 of the clearance) plus
+    # the drift of a step, L w^2 dt^2 / 2 (O' moves on an arc about B* while the contact holds
+    # its velocity along the tangent), of which collision_bias removes 5 % per step: at most
     # slop + L w_max^2 dt^2 / (2 * 0.05) = (0.001 + 0.011) clearance for w_max = 3.3 rad/s
-    # (measured 0.0129 tangent, 0.0120 ring).  Allowed: 2.5 % of the clearance.  The least
-    # depth is >= 0 while the journal touches the wall (a ring side's middle is at R - r).
+    # (measured 0.0120).  The tangent's elastic contact acts on the mean of the velocities
+    # before and after the step, so there is no drift: 0.0009-0.0018 measured.  Allowed: 2.5 %
+    # of the clearance.  The least depth is >= 0 while the journal touches the wall (a ring
+    # side's middle is at R - r), and every step has contact.
     tr, _ = runs[key]
     contact = tr.meta["contact"]
     assert 0 < contact["min_penetration"] and contact["max_penetration"] < 0.025 * CASE.clearance
-    assert contact["samples_without_contact"] == 0
+    assert contact["samples_without_contact"] == 0 and np.all(tr.contact_fraction == 1)
     assert np.all(tr.normal_force > 0)
 
 
@@ -80,7 +95,7 @@ def test_sticks_at_every_swing_end(runs, key):
 def test_tangent_q1_chatters_at_a_few_hundred_hz(runs):
     # "A few hundred Hz": within a factor 2 of the small oscillation of q1 under the weight,
     # f1 = sqrt(g (m L^2 + J) / ((R - r) J)) / 2 pi = 235 Hz (the reference: 242-244 Hz; the
-    # tangent engine 193-243 Hz at dt = 1e-4 s, 242-245 Hz at 5e-5 s).
+    # tangent engine 242-245 Hz, with or without the switch).
     f1 = math.sqrt(CASE.gravity * CASE.pivot_inertia / (CASE.clearance * CASE.centroidal_inertia)) / (2 * math.pi)
     for key in ("tangent", "tangent-switch"):
         freq = sliding_q1_frequencies(runs[key][0])
@@ -95,13 +110,98 @@ def test_ring_q1_chatters_at_a_few_hundred_hz(runs):
     assert np.all((freq > f1 / 2) & (freq < 2 * f1)), np.round(freq)
 
 
-@pytest.mark.parametrize("key, tol", [("tangent", 0.3), ("ring", 3.0)])
+@pytest.mark.parametrize("key, tol", [("tangent", 0.13), ("ring", 3.0)])
 def test_q1_follows_the_reference(runs, key, tol):
-    # q1 averaged over 20 ms (the chatter removed), RMS against the reference: 0.10 deg for
+    # q1 averaged over 20 ms (the chatter removed), RMS against the reference: 0.042 deg for
     # the tangent engine, 1.5 deg for the ring (its sides drag the journal, see above);
     # allowed 3x and 2x.  Also checks the sign convention of q1.
     tr, ref = runs[key]
     assert slow_q1_error(tr, ref) < tol
+
+
+@pytest.mark.parametrize("key", ["tangent", "tangent-switch"])
+def test_tangent_passes_every_metric_and_keeps_the_chatter(runs, key):
+    # The expert contact (elasticity 1 - dt / T1) over 10 s against the reference on the aligned
+    # case: every metric within its tolerance (compare_pair's), the chatter among them, measured
+    # -3.0 % (+1.4 % with the switch) against the 50 % tolerance.  At elasticity 0, pymunk's
+    # default and this engine's before, it is -55 % over 15 s (-53 % over the first second).
+    tr, ref = runs[key]
+    engine, overrides = PymunkTangent(), RUNS[key][1]
+    found = metrics(engine, tr, ref, **overrides)
+    assert found["q1_fast_amplitude_error"].passed, found["q1_fast_amplitude_error"]
+    assert not [m.name for m in found.values() if m.passed is False]
+
+
+@pytest.mark.parametrize("elasticity, fails", [(0.0, "q1_fast_amplitude_error"), (1.0, "normal_force_hf_rms_error")])
+def test_elasticity_decides_the_chatter_and_the_impulse_ripple(elasticity, fails):
+    # Over 1 s, where the default (1 - dt / T1 = 0.976) passes both: elasticity 0 removes the
+    # turning normal's approach velocity every step (chatter -53 %, tolerance 50 %); at 1 the
+    # period-2 mode of the normal impulse is undamped and grows (N above 4 f1: +0.25 N RMS over
+    # the reference's after 1 s, 5.7 N by 15 s; tolerance 0.1 N, measured -0.003 N at the default).
+    engine, ref = PymunkTangent(), reference(1.0)
+    default = metrics(engine, engine.simulate(CASE, 1.0), ref)
+    changed = metrics(engine, engine.simulate(CASE, 1.0, elasticity=elasticity), ref)
+    assert default["q1_fast_amplitude_error"].passed and default["normal_force_hf_rms_error"].passed
+    assert changed[fails].passed is False, changed[fails]
+
+
+def test_normal_force_is_read_over_the_sample():
+    # dt = 5e-5 s, two steps per sample, at elasticity 1, where the normal impulse alternates
+    # from step to step (at the derived elasticity the alternation decays and both read-outs
+    # agree).  The impulse over the sample gives the slow N's range 0.019 N from the reference's;
+    # the last step alone 0.150 N, beyond the 0.1 N tolerance (1 s; 15 s: 0.033 / 0.175 N).
+    engine, ref = PymunkTangent(), reference(1.0)
+    found = {readout: metrics(engine, engine.simulate(CASE, 1.0, dt=5e-5, elasticity=1.0, normal_readout=readout), ref)
+             for readout in ("sample", "last")}
+    assert found["sample"]["normal_force_range_error"].passed
+    assert found["last"]["normal_force_range_error"].passed is False
+
+
+def test_contact_fraction_shows_a_bounce_within_a_sample():
+    # With no slop the elastic contact is found only in some steps (Chipmunk needs a resting
+    # overlap to find it every step): at dt = 5e-5 s, two steps per sample, the fraction takes
+    # 0, 0.5 and 1, a bounce inside a sample included; the meta counts the samples below 1.
+    tr = PymunkTangent().simulate(CASE, 0.5, dt=5e-5, collision_slop=0.0)
+    fraction = tr.contact_fraction
+    assert set(np.unique(fraction)) == {0.0, 0.5, 1.0}
+    assert tr.meta["contact"]["samples_without_contact"] == np.count_nonzero(fraction < 1)
+    assert PymunkTangent().simulate(CASE, 0.1, dt=5e-5).contact_fraction.min() == 1.0
+
+
+def test_derived_defaults_follow_the_step_unless_given():
+    tangent, ring = PymunkTangent(), PymunkRing()
+    period = 2 * math.pi * math.sqrt(CASE.clearance * CASE.centroidal_inertia / (CASE.pivot_inertia * CASE.gravity))
+    default = resolve_settings(tangent, CASE)
+    assert default["elasticity"] == pytest.approx(1 - 1e-4 / period) == pytest.approx(0.9764, abs=1e-4)
+    fine = resolve_settings(tangent, CASE, {"dt": 5e-5})
+    assert fine["elasticity"] == pytest.approx(1 - 5e-5 / period) and fine["stick_speed"] == pytest.approx(1e-3 * CASE.gravity * 5e-5)
+    assert resolve_settings(tangent, CASE, {"dt": 5e-5, "elasticity": 0.9})["elasticity"] == 0.9
+    from_table = CASE.with_values(engines={"pymunk-tangent": {"elasticity": 0.5}})
+    assert resolve_settings(tangent, from_table, {"dt": 5e-5})["elasticity"] == 0.5
+    assert resolve_settings(tangent, CASE, {"dt": 5e-5, "preset": "stock"})["elasticity"] == 0.0  # Chipmunk's, fixed
+    assert resolve_settings(ring, CASE, {"dt": 5e-5})["elasticity"] == 0.0
+
+
+def test_collision_bias_time():
+    # tau reproduces the former default, 5 % per step at 1e-4 s, bit for bit; 0 is all of the
+    # overlap every step; stock is Chipmunk's pow(1 - 0.1, 60)
+    tangent = PymunkTangent()
+    assert tangent.aligned_parameters(CASE)["collision_bias"] == math.exp(math.log1p(-0.05) / 1e-4)
+    assert tangent.aligned_parameters(CASE, resolve_settings(tangent, CASE, {"collision_bias_time": 0.0}))["collision_bias"] == 0.0
+    assert tangent.aligned_parameters(CASE, resolve_settings(tangent, CASE, {"preset": "stock"}))["collision_bias"] == pytest.approx(0.9**60)
+
+
+def test_stock_preset_runs_and_is_recorded():
+    # Chipmunk's defaults: a slop of 0.1 m (2000 clearances) lets the journal sink through the
+    # bore, which the contact-loss guard reports (at 0.388 s); explicit settings override the
+    # preset, and the run records it with every setting
+    with pytest.raises(SimulationError, match="through the bore.*t = 0.38"):
+        PymunkTangent().simulate(CASE, 0.5, preset="stock")
+    tr = PymunkRing().simulate(CASE, 0.01, preset="stock", collision_slop=1e-3 * CASE.clearance)
+    settings = tr.meta["settings"]
+    assert settings["preset"] == "stock" and settings["collision_slop"] == 1e-3 * CASE.clearance
+    assert settings["elasticity"] == 0.0 and settings["collision_bias_time"] == pytest.approx(0.158, abs=1e-3)
+    assert any("elasticity 0" in note for note in tr.meta["alignment"])
 
 
 def test_static_kinetic_switch_holds_what_mu_kinetic_cannot():
@@ -173,20 +273,29 @@ def test_settings_and_meta():
     assert tr.meta["settings"]["segments"] == 32 and tr.meta["versions"].keys() == {"bearing-crosscheck", "pymunk", "chipmunk", "numpy", "python"}
     assert tr.meta["aligned_parameters"]["collision_slop"] == pytest.approx(1e-3 * CASE.clearance)
     assert tr.meta["stick_threshold"] == tr.meta["settings"]["stick_speed"] == pytest.approx(1e-3 * CASE.gravity * 1e-4)
+    assert tr.meta["settings"]["preset"] == "expert" and tr.meta["settings"]["normal_readout"] == "sample"
     assert "32-gon" in tr.meta["alignment"][-1]  # the notes follow the settings of the run
     # the capabilities recorded are those of the run: both coefficients with the switch on
     off, on = (PymunkTangent().simulate(CASE, 0.01, static_kinetic_switch=s).meta for s in (False, True))
     assert not off["capabilities"]["static_and_kinetic_friction"] and on["capabilities"]["static_and_kinetic_friction"]
-    assert "mu_static = 0.15 is not represented" in off["alignment"][-1] and "switch" in on["alignment"][-1]
+    assert any("mu_static = 0.15 is not represented" in n for n in off["alignment"])
+    assert any("switch" in n for n in on["alignment"]) and not any("not represented" in n for n in on["alignment"])
+    assert "elasticity 0.976" in off["alignment"][-1] and "0.21 ms" in off["alignment"][-1]
+    assert off["aligned_parameters"]["journal_elasticity"] == off["settings"]["elasticity"]
 
 
 @pytest.mark.parametrize(
     "cls, overrides, field",
     [
-        (PymunkTangent, {"collision_bias": 1.0}, "engines.pymunk-tangent.collision_bias"),
-        (PymunkTangent, {"collision_bias": 0.0}, "engines.pymunk-tangent.collision_bias"),
-        (PymunkTangent, {"collision_slop": 1e-5}, "engines.pymunk-tangent.collision_slop"),
+        (PymunkTangent, {"elasticity": 1.5}, "engines.pymunk-tangent.elasticity"),
+        (PymunkRing, {"elasticity": -0.1}, "engines.pymunk-ring.elasticity"),
+        (PymunkTangent, {"collision_bias_time": 1e-3}, "engines.pymunk-tangent.collision_bias_time"),
+        (PymunkTangent, {"collision_bias": 0.5}, "engines.pymunk-tangent.collision_bias"),
+        (PymunkTangent, {"collision_slop": -1e-8}, "engines.pymunk-tangent.collision_slop"),
+        (PymunkTangent, {"normal_readout": "foo"}, "engines.pymunk-tangent.normal_readout"),
+        (PymunkRing, {"preset": "foo"}, "engines.pymunk-ring.preset"),
         (PymunkTangent, {"dt": "fast"}, "engines.pymunk-tangent.dt"),
+        (PymunkTangent, {"dt": 0.0}, "engines.pymunk-tangent.dt"),
         (PymunkTangent, {"iterations": 0}, "engines.pymunk-tangent.iterations"),
         (PymunkTangent, {"static_kinetic_switch": "maybe"}, "engines.pymunk-tangent.static_kinetic_switch"),
         (PymunkRing, {"segments": 4}, "engines.pymunk-ring.segments"),
@@ -201,8 +310,21 @@ def test_bad_settings_are_one_line_case_errors(cls, overrides, field):
     assert info.value.field == field and "\n" not in str(info.value)
 
 
+@pytest.mark.parametrize("setting, field", [
+    ("pymunk-tangent.elasticity=1.5", "engines.pymunk-tangent.elasticity"),
+    ("pymunk-tangent.collision_bias_time=1 ms", "engines.pymunk-tangent.collision_bias_time"),
+    ("pymunk-ring.normal_readout=foo", "engines.pymunk-ring.normal_readout"),
+    ("pymunk-tangent.preset=foo", "engines.pymunk-tangent.preset"),
+])
+def test_bad_settings_exit_2_with_one_line(setting, field, capsys):
+    engine = setting.split(".", 1)[0]
+    assert main(["simulate", engine, "--t-end", "0.01", "--set", setting]) == 2
+    err = capsys.readouterr().err.strip()
+    assert field in err and len(err.splitlines()) == 1 and "Traceback" not in err
+
+
 def test_blow_up_is_a_one_line_simulation_error():
-    # At 1e-3 s the arc drift L w^2 dt^2 / 2 outruns the correction: the journal goes through the bore.
+    # At 1e-3 s (elasticity 1 - dt / T1 = 0.76) the journal bounces through the bore.
     with pytest.raises(SimulationError) as info:
         PymunkTangent().simulate(CASE, 2.0, sample_dt=1e-3, dt=1e-3)
     assert str(info.value).startswith("pymunk-tangent: ") and "\n" not in str(info.value)
