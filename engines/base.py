@@ -157,7 +157,8 @@ def resolve_settings(engine: Any, case: Case, overrides: Mapping[str, Any] | Non
     (``engine.presets(case)``: name -> the settings that differ from the defaults); the case's
     ``[engines.<name>]`` table; `overrides`.  Then each default that follows another setting
     (``engine.derived_settings(case, settings)``, e.g. a threshold per step) is derived again from
-    the settings in force, unless the table, the overrides or the preset give it; last the engine's
+    the settings in force, unless the table, the overrides or the preset give it (repeated until
+    nothing changes, so that a derived default may follow another derived one); last the engine's
     own bounds (``engine.check_settings(case, settings)``).  Explicit settings override the preset.
     """
     overrides = dict(overrides or {})
@@ -173,7 +174,11 @@ def resolve_settings(engine: Any, case: Case, overrides: Mapping[str, Any] | Non
         fixed |= set(presets[chosen])
     settings = merge_settings(engine.name, defaults, case, overrides, getattr(engine, "zero_means", None))
     if hasattr(engine, "derived_settings"):
-        settings.update({k: v for k, v in engine.derived_settings(case, settings).items() if k not in fixed})
+        for _ in range(len(settings) + 1):  # to a fixed point: a derived default may follow another one
+            derived = {k: v for k, v in engine.derived_settings(case, settings).items() if k not in fixed}
+            if all(k in settings and settings[k] == v for k, v in derived.items()):
+                break
+            settings.update(derived)
     if hasattr(engine, "check_settings"):
         engine.check_settings(case, settings)
     return settings

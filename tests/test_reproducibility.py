@@ -8,7 +8,7 @@ from comparisons.run import registry
 from comparisons.cli import main
 
 
-@pytest.mark.parametrize("model", ["coulomb", "dahl", "exudyn", "pymunk-tangent"])
+@pytest.mark.parametrize("model", ["coulomb", "dahl", "exudyn", "pymunk-tangent", "mujoco", "mujoco-stiction"])
 def test_simulate_twice_is_byte_identical(tmp_path, model):
     if registry.unavailable_reason(model):
         pytest.skip(registry.unavailable_reason(model))

@@ -124,7 +124,7 @@ def tube(t: np.ndarray, ref: np.ndarray, test: np.ndarray, dt_rel: float, dy_rel
     """Tolerance tube around `ref` (modelica csv-compare, ``CurveCompare/TubeSize.cs``).
 
     A box of half-width dt_rel * (t span) in t and dy_rel * (ref's range) in y is swept
-    along the reference; the tube is the region it covers: on a uniform grid, the running
+    along the reference (a constant reference has no range: dy_rel is then the height itself); the tube is the region it covers: on a uniform grid, the running
     max/min of `ref` over +-the half-width, widened by the box's height.  A small shift of a
     sharp feature then stays inside, where a pointwise error would not.
 
@@ -138,7 +138,7 @@ def tube(t: np.ndarray, ref: np.ndarray, test: np.ndarray, dt_rel: float, dy_rel
     t, ref, test = (np.asarray(a, dtype=float) for a in (t, ref, test))
     dt = (t[-1] - t[0]) / max(t.size - 1, 1)
     half = int(math.ceil(dt_rel * (t[-1] - t[0]) / dt - 1e-9)) if dt > 0 else 0
-    dy = dy_rel * float(np.nanmax(ref) - np.nanmin(ref))
+    dy = dy_rel * (float(np.nanmax(ref) - np.nanmin(ref)) or 1.0)
     padded = np.concatenate([np.full(half, ref[0]), ref, np.full(half, ref[-1])])
     windows = np.lib.stride_tricks.sliding_window_view(padded, 2 * half + 1)
     upper = windows.max(axis=1) + dy

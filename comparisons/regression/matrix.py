@@ -40,7 +40,7 @@ from ..units import load_case
 from .baseline import Baseline
 from .drift import DriftRow, compare_records
 from .errors import MatrixError
-from .layers import Layer, build_layer, child_env, layer_dir
+from .layers import SPLIT_RELEASES, Layer, build_layer, check_isolation, child_env, layer_dir
 from .record import EnginePlan, baseline_document, failure_text, plan_engines, reference_jobs, reference_key, step_study_jobs
 
 
@@ -76,9 +76,12 @@ class VersionRun:
 
 def layer_run(name: str, case: Case, t_end: float, progress=None, **options: Any) -> Trajectory | Any:
     """A simulation in a version's layer (run in the fresh child): the trajectory, with the engine
-    package it imported in ``meta["engine_package"]``, or the `RunFailure`."""
+    package it imported in ``meta["engine_package"]``, or the `RunFailure`.  A split release's binaries
+    (`layers.SPLIT_RELEASES`) must come from the layer: checked here, in the child, before the run."""
+    checked = check_isolation(registry.distribution(name))  # a split release's binaries from the layer, or LayerError
     out = run_here(name, case, t_end, progress, **options)
-    return out.with_meta(engine_package=engine_package(name)) if isinstance(out, Trajectory) else out
+    package = {**engine_package(name), **({"layer_modules": checked} if checked else {})}
+    return out.with_meta(engine_package=package) if isinstance(out, Trajectory) else out
 
 
 def run_version(package: str, layer: Layer, plans: Sequence[EnginePlan], references: dict[str, Trajectory], case: Case,
@@ -184,6 +187,11 @@ def run_matrix(package: str, versions: Sequence[str], engines: Sequence[str] | N
                  f"fresh `{Path(sys.executable).name} -m comparisons.run.child` with PYTHONPATH=<layer>:<repo>, so only "
                  f"{package} differs between the rows; the version each child imported is asserted from its adapter's "
                  "versions() and the package's file")
+    split = SPLIT_RELEASES.get(package)
+    if split is not None:
+        isolation += (f"; from {package} {split.since} on ({split.why}) the layer is `{package}==<version> "
+                      f"{split.companion}==<version>` in one pip call into a fresh directory, and each child checks that "
+                      f"{', '.join(split.modules)} was imported from its layer")
     return MatrixResult(package, list(versions), names, case, float(t_end), runs, pairs, command,
                         time.perf_counter() - wall0, isolation)
 

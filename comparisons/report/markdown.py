@@ -13,7 +13,7 @@ from .figures import HEADLINE, FigureInfo
 from .results import ComparisonResult
 from .sensitivity import DECIDES_HEADER, decides_rows
 from .tables import (CLEARANCE_HEADER, alignment_rows, claim_rows, clearance_rows, clearance_table, discrepancy_table,
-                     equation_corrections, tolerance_rows, work_precision_rows)
+                     equation_corrections, tolerance_rows, verdict_lines, work_precision_rows)
 
 
 def intro(result: ComparisonResult) -> list[str]:
@@ -47,7 +47,7 @@ def report_markdown(result: ComparisonResult, figures: Sequence[FigureInfo]) -> 
     out += ["## Discrepancy table", "",
             "One row per metric (definitions and the derivation of each tolerance below), one column per model or "
             "engine: ✓ within tolerance, ✗ outside, no mark: informational (no tolerance; the paper's other friction "
-            "laws are judged in *Claims*).", "", md_table(h, rows), ""]
+            "laws are judged in *Claims*).", "", md_table(h, rows), "", *[f"* {v}." for v in verdict_lines(result)], ""]
     out += [f"* **{p.model}**: {p.status}: {p.message}" for p in result.pairs if p.status != "ok"]
     out += [""] if any(p.status != "ok" for p in result.pairs) else []
     out += ["## Alignment", "", "What each pair's reference run changes in the case, and what the engine cannot represent.", "",
@@ -112,5 +112,5 @@ def readme_snippet(result: ComparisonResult, outdir: Path, root: Path) -> str:
         f"[metrics.json]({rel}/metrics.json)): case `{result.case.name}`, t_end = {result.comparison.t_end:g} s, "
         f"every engine against the reference re-run on its aligned case; ✓ within tolerance, ✗ outside, "
         f"no mark: informational.  Run time {t['total_wall_time_s']:.0f} s.", "",
-        md_table(h, rows), ""])
+        md_table(h, rows), "", *[f"* {v}." for v in verdict_lines(result)], ""])
 

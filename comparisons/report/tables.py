@@ -135,6 +135,25 @@ def tolerance_rows(result: ComparisonResult) -> list[list[str]]:
 
 
 
+def verdict_lines(result: ComparisonResult) -> list[str]:
+    """One sentence per engine: it passes every metric, or which fail, by how much against which tolerance."""
+    out = []
+    for p in result.pairs:
+        if p.kind != "engine":
+            continue
+        if p.status != "ok":
+            out.append(f"**{p.model}**: {p.status} ({p.message})")
+            continue
+        failed = [m for m in p.metrics if m.passed is False]
+        if not failed:
+            out.append(f"**{p.model}**: every metric within its tolerance")
+            continue
+        parts = [f"{m.name} {fmt(m.value)} {m.unit} (tolerance {fmt(m.tolerance)})".replace(" count (", " (") for m in failed]
+        out.append(f"**{p.model}**: {len(failed)} of {sum(m.passed is not None for m in p.metrics)} metrics fail: "
+                   + ", ".join(parts))
+    return out
+
+
 def summary_text(result: ComparisonResult, outdir: Path | None = None) -> str:
     rows = []
     for p in result.pairs:

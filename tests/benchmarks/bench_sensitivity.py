@@ -1,4 +1,4 @@
-"""What decides each verdict: the engine settings one at a time (results: README.md, "pymunk" and "Exudyn").
+"""What decides each verdict: the engine settings one at a time (results: README.md, "pymunk", "Exudyn" and "MuJoCo").
 
 For each engine, on a case (the paper case by default): the expert setup (the engine's defaults) and each of its other
 presets (e.g. ``stock``, what a user who does not tune runs) as base rows; then each setting of
@@ -17,7 +17,7 @@ row too.
     nice -n 10 .venv/bin/python tests/benchmarks/bench_sensitivity.py --presets-only --case long-run --out /tmp/long
     .venv/bin/python tests/benchmarks/bench_sensitivity.py --markdown reports/sensitivity/*.json
 
-An engine added later (MuJoCo) takes part through a `SWEEPS` entry; engines without one get their
+An engine takes part through a `SWEEPS` entry (MuJoCo's: `_mujoco`); engines without one get their
 base rows only.
 
 Output: ``<out>/<engine>.json`` (default out: reports/sensitivity, where the report reads it), one document per
@@ -117,12 +117,53 @@ def _exudyn(case: Case, stiction: bool) -> list[Sweep]:
     return sweeps + ([("friction_model", ["bristle"], {})] if stiction else [])
 
 
+def _mujoco(case: Case, stiction: bool) -> list[Sweep]:
+    # ranges from the prototype's study (tests/benchmarks/README.md, "MuJoCo"); every derived default
+    # follows (a dt re-derives the references tied to it, solimp_dmin follows solimp_dmax, the friction
+    # rows' damping b = 1 / dt is held)
+    dt = 1e-4
+    sweeps = [
+        ("dt", [2e-4, 5e-5, 2.5e-5, 1e-5] if not stiction else [5e-5, 2.5e-5, 1e-5], {}),
+        ("integrator", ["implicitfast", "implicit", "RK4", "discrete"] if not stiction else ["implicitfast", "RK4"], {}),
+        ("cone", ["pyramidal"], {}),
+        ("impratio", [1.0, 1e2, 1e4, 1e5, 1e6, 1e8, 1e10] if not stiction else [1.0, 1e4, 1e10], {}),
+        ("noslip_iterations", [1, 3, 10] if not stiction else [3], {}),
+        ("solref_timeconst", [4e-4, 1e-3, 2e-3, 2e-2] if not stiction else [1e-3], {}),
+        ("solref_dampratio", [0.25, 0.35, 0.7, 1.0, 2.0] if not stiction else [1.0], {}),
+        # the normal's impedance d (solimp_dmin follows), b = 1 / dt held; then with the friction rows'
+        # time constant held at the default's 0.2 s, so that b = 2 / (d 0.2 s) changes with d
+        ("solimp_dmax", [1e-4, 1e-2, 0.1, 0.5, 0.9, 0.99] if not stiction else [1e-4, 1e-2, 0.1], {}),
+        ("solreffriction_timeconst", [0.0, 0.1, 0.4, 1.0, 4.0] if not stiction else [0.0, 0.4], {}),
+        ("diagonal", ["adapter", "qpos0"], {}),
+        ("solver", ["CG", "PGS"] if not stiction else ["PGS"], {}),
+    ]
+    if stiction:
+        return sweeps + [
+            ("friction_model", ["frictionloss"], {}),
+            ("normal_force_estimate", ["previous", "extrapolated"], {"friction_model": "frictionloss"}),
+            ("tendon_solimpfriction_dmin", [0.9, 0.99], {"friction_model": "frictionloss"}),
+            ("dt", [5e-5, 1e-5], {"friction_model": "frictionloss"}),
+        ]
+    return sweeps + [
+        ("solimp_dmax", [1e-4, 1e-2, 0.1, 0.9], {"solreffriction_timeconst": 2 * dt / 1e-3}),
+        ("solimp_dmin", [1e-4, 0.9], {}),
+        ("solimp_width", [1e-6, 1e-5, 1e-4], {"solimp_dmin": 1e-4}),  # d rises over width from 1e-4 to 1e-3
+        ("solimp_width", [1e-6], {}), ("solimp_midpoint", [0.9], {}), ("solimp_power", [6.0], {}),  # flat d: nothing
+        ("iterations", [1, 3, 10], {}),
+        ("tolerance", [1e-6, 1e-8, 0.0], {}),
+        ("ls_iterations", [5], {}),
+        ("bore_lead", [0.5, 1.0], {}),
+    ]
+
+
 #: The settings to sweep per engine (the table an added engine extends).
 SWEEPS: dict[str, Callable[[Case], list[Sweep]]] = {
     "pymunk-tangent": lambda case: _pymunk(case, ring=False),
     "pymunk-ring": lambda case: _pymunk(case, ring=True),
     "exudyn": lambda case: _exudyn(case, stiction=False),
     "exudyn-stiction": lambda case: _exudyn(case, stiction=True),
+    "mujoco": lambda case: _mujoco(case, stiction=False),
+    "mujoco-stiction": lambda case: _mujoco(case, stiction=True),
 }
 
 

@@ -6,7 +6,10 @@ MB) into ~/.cache/bearing-crosscheck/layers/ and reuses them afterwards; 1 s of 
 per version keeps it at ~10 s.
 """
 
+import subprocess
+import sys
 import warnings
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -129,3 +132,75 @@ def test_exudyn_before_1_12_names_give_the_same_run(monkeypatch):
         legacy = simulate("exudyn", case, t_end=0.05)
     for channel in ("q1", "q2", "q2dot", "normal_force", "slip"):
         assert np.array_equal(getattr(current, channel), getattr(legacy, channel)), channel
+
+
+# --------------------------------------------------------------------------- split releases (mujoco >= 4.0)
+needs_mujoco = pytest.mark.skipif(registry.unavailable_reason("mujoco") is not None, reason="mujoco not installed")
+
+
+@pytest.mark.parametrize("package, version, expected", [
+    ("mujoco", "2.3.7", ["mujoco==2.3.7"]),
+    ("mujoco", "3.17.0", ["mujoco==3.17.0"]),
+    ("mujoco", "4.0.0", ["mujoco==4.0.0", "mujoco-core==4.0.0"]),
+    ("mujoco", "4.1.0", ["mujoco==4.1.0", "mujoco-core==4.1.0"]),
+    ("pymunk", "7.4.0", ["pymunk==7.4.0"]),
+])
+def test_a_split_release_installs_its_core_package_with_it(package, version, expected):
+    assert layers.install_requirements(package, version) == expected
+
+
+def test_a_split_release_is_one_pip_call_into_a_fresh_directory(tmp_path, monkeypatch):
+    # mujoco 4.x: `mujoco` alone would import the environment's mujoco-core, and a second call into the
+    # same target is skipped by pip; so the builder gives both in its first call, into an empty directory
+    calls = []
+
+    def pip(args, timeout=900.0):
+        target = Path(args[args.index("--target") + 1])
+        calls.append((list(args), sorted(p.name for p in target.iterdir())))
+        info = target / "mujoco-4.1.0.dist-info"
+        info.mkdir()
+        (info / "METADATA").write_text("Metadata-Version: 2.1\nName: mujoco\nVersion: 4.1.0\n")
+        return subprocess.CompletedProcess(args, 0, "", "")
+
+    monkeypatch.setattr(layers, "_pip", pip)
+    layer = layers.build_layer("mujoco", "4.1.0", root=tmp_path)
+    assert layer.status == "built" and len(calls) == 1
+    args, before = calls[0]
+    assert args[-2:] == ["mujoco==4.1.0", "mujoco-core==4.1.0"] and "--no-deps" in args and before == []
+
+
+@needs_mujoco
+def test_check_isolation_finds_the_layers_own_bindings(tmp_path):
+    import mujoco._functions
+
+    site = Path(mujoco._functions.__file__).resolve().parents[1]  # the environment's site-packages as a "layer"
+    found = layers.check_isolation("mujoco", site)
+    assert found["mujoco._functions"] == str(Path(mujoco._functions.__file__).resolve())
+    assert layers.check_isolation("pymunk", tmp_path) == {}  # nothing to check for an unsplit package
+    with pytest.raises(layers.LayerError) as info:
+        layers.check_isolation("mujoco", tmp_path)
+    assert "outside the layer" in str(info.value) and "\n" not in str(info.value)
+
+
+@needs_mujoco
+def test_a_child_whose_layer_lacks_the_core_package_fails_with_one_line(tmp_path):
+    # A layer with only the meta-package (as `pip install --target L --no-deps mujoco==4.1.0` leaves it):
+    # its mujoco/__init__.py extends __path__, so `import mujoco` runs the environment's bindings.  The
+    # child run of `engine-matrix` refuses it, one line, before simulating.
+    layer = tmp_path / "mujoco-4.1.0"
+    (layer / "mujoco").mkdir(parents=True)
+    (layer / "mujoco" / "__init__.py").write_text(
+        "from pkgutil import extend_path\n__path__ = extend_path(__path__, __name__)\n"
+        "import importlib.util, sys\n"
+        "_real = [p for p in __path__ if not p.startswith(%r)][0]\n"
+        "_spec = importlib.util.spec_from_file_location('mujoco', _real + '/__init__.py', submodule_search_locations=__path__)\n"
+        "_spec.loader.exec_module(sys.modules['mujoco'])\n" % str(layer))
+    code = ("from comparisons import load_case\nfrom comparisons.regression import matrix\n"
+            "import mujoco, sys\nassert mujoco.__file__.startswith(sys.argv[1]), mujoco.__file__\n"
+            "try:\n    matrix.layer_run('mujoco', load_case('paper'), 0.01)\nexcept Exception as exc:\n"
+            "    print(type(exc).__name__ + ': ' + str(exc))\n")
+    env = layers.child_env(layer)
+    proc = subprocess.run([sys.executable, "-c", code, str(layer)], capture_output=True, text=True, env=env, timeout=300)
+    out = proc.stdout.strip().splitlines()
+    assert proc.returncode == 0 and len(out) == 1, proc.stdout + proc.stderr
+    assert out[0].startswith("LayerError: engine-matrix: mujoco._functions was imported from ") and "outside the layer" in out[0]

@@ -195,6 +195,14 @@ def test_tube_counts_nan_as_outside():
     assert M.tube(t, y, test, 0.01, 0.01).outside == 1
 
 
+def test_tube_around_a_constant_reference_has_the_given_height():
+    """A load held at rest: the reference is constant, the tube's half-height is dy_rel itself."""
+    t = np.linspace(0, 1, 101)
+    ref = np.full(t.size, 0.3)
+    assert M.tube(t, ref, ref + 0.009, 0.01, 0.01).outside == 0
+    assert M.tube(t, ref, ref + 0.011, 0.01, 0.01).outside == t.size
+
+
 # --------------------------------------------------------------------------- events and phases
 def test_phase_runs_merge_and_minimum_length():
     t = np.arange(20) * 0.1

@@ -1,6 +1,6 @@
 """Exudyn adapters (engines/exudyn_adapter.py) on the paper case against the Coulomb reference.
 
-Every tolerance comes from the studies in tests/benchmarks/bench_exudyn.py and
+Every tolerance comes from the studies of the former tests/benchmarks/bench_exudyn.py and of
 bench_sensitivity.py (numbers in tests/benchmarks/README.md, section "Exudyn"); the derivation is
 written next to it.
 The 10 s runs are made once per module: each engine at its defaults, each against the

@@ -1,6 +1,6 @@
 """pymunk adapters (engines/pymunk_adapter.py) on the paper case against the Coulomb reference.
 
-Every tolerance comes from the studies in tests/benchmarks/bench_pymunk.py and
+Every tolerance comes from the studies of the former tests/benchmarks/bench_pymunk.py and of
 bench_sensitivity.py (numbers in tests/benchmarks/README.md, section "pymunk"); the derivation
 is written next to it.  The 10 s runs are made once per module: the ring at its defaults, the
 tangent engine at its defaults and with the static/kinetic switch.
