@@ -68,7 +68,7 @@ def run_params(case: Case, eps_roll: float, eps_slip: float) -> np.ndarray:
     return np.concatenate([params(case), [eps_roll, eps_slip, 0.0, 0.0]])
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def sliding_denominator(sd, cd, k, p):
     """m L^2 sin^2 d + k m L sin d (L cos d - r) + J (d = q2 - q1, k = friction_dir mu_k): the
     coefficient of q2'' in Eqs. 2-4 once N is eliminated, J + m L^2 sin^2 d without friction.
@@ -81,7 +81,7 @@ def sliding_denominator(sd, cd, k, p):
     return m * L * L * sd * sd + k * m * L * sd * (L * cd - r) + J
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def sliding_accel(q1, q2, q1d, q2d, friction_dir, p):
     """(q1'', q2'', N) of Eqs. 2-4, with friction F = friction_dir * mu_k * N along a2.
 
@@ -105,7 +105,7 @@ def sliding_accel(q1, q2, q1d, q2d, friction_dir, p):
     return q1dd, q2dd, N
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def rolling_accel(q1, q2, q2d, p):
     """(q2'', N, F) while rolling: Eq. 6, Eq. 4 with q1' = -r q2'/(R-r), and the friction
     force along a2 that rolling needs (the left side of Eqs. 7-8, times m)."""
@@ -121,7 +121,7 @@ def rolling_accel(q1, q2, q2d, p):
     return q2dd, N, F
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def rhs(t, y, p, dy):
     q1, q2, q1d, q2d = y[0], y[1], y[2], y[3]
     c = p[_R_B] - p[_R_J]
@@ -139,7 +139,7 @@ def rhs(t, y, p, dy):
     dy[4] = F * (c * q1d + p[_R_J] * q2d)  # friction power
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def events(t, y, p, g):
     """g[0]: mode exit; g[1]: normal force (contact lost at 0); g[2]: slip reversed in transition;
     g[3]: the sliding equations' distance from their Painlevé singularity, relative, less the margin."""
@@ -163,12 +163,196 @@ def events(t, y, p, g):
     g[1] = N
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def painleve_ratio(q1, q2, friction_dir, p):
     """`sliding_denominator` over its frictionless value: 1 without friction, 0 at the singularity."""
     d = q2 - q1
     sd, cd = math.sin(d), math.cos(d)
     return sliding_denominator(sd, cd, friction_dir * p[_MUK], p) / (p[_J] + p[_M] * p[_L] * p[_L] * sd * sd)
+
+
+@njit(cache=True, inline="always")
+def rhs_events(t, y, p, dy, g):
+    """`rhs` and `events` at one state together (their values exactly; the trigonometric functions
+    evaluated once), returning (sin d, cos d, sin q1, cos q1, sin q2) for `sliding_contact_certain`."""
+    q1, q2, q1d, q2d = y[0], y[1], y[2], y[3]
+    d = q2 - q1
+    trig = (math.sin(d), math.cos(d), math.sin(q1), math.cos(q1), math.sin(q2))
+    c = p[_R_B] - p[_R_J]
+    slip = (p[_R_B] - p[_R_J]) * q1d + p[_R_J] * q2d
+    dy[0] = q1d
+    dy[1] = q2d
+    if p[_MODE] == ROLLING:
+        q2dd, N, F = rolling_accel(q1, q2, q2d, p)
+        dy[2] = -p[_R_J] / c * q2dd
+        dy[3] = q2dd
+        g[0] = p[_MUS] * N - abs(F)
+        g[2] = 1.0
+        g[3] = 1.0
+    else:
+        q1dd, q2dd, N = sliding_accel(q1, q2, q1d, q2d, p[_FDIR], p)
+        F = p[_FDIR] * p[_MUK] * N
+        dy[2] = q1dd
+        dy[3] = q2dd
+        s = -p[_FDIR]
+        if p[_MODE] == SLIDING:
+            g[0] = s * slip - p[_EPS1]
+            g[2] = 1.0
+        else:
+            g[0] = s * slip - p[_EPS2]
+            g[2] = s * slip + p[_EPS1]
+        g[3] = painleve_ratio(q1, q2, p[_FDIR], p) - PAINLEVE_MARGIN
+    g[1] = N
+    dy[4] = F * (c * q1d + p[_R_J] * q2d)
+    return trig
+
+
+# Steps without an event ------------------------------------------------------------------------------
+#
+# While sliding, only g[0] (the slip, linear in q1' and q2') moves towards zero in a normal step;
+# N (g[1]) and the Painleve margin (g[3]) need the whole of Eqs. 2-4 at every check.  Where an
+# enclosure of an event function over all the states a step can pass through (a box around its
+# start, `analytic.solver`) keeps one sign, every value a check would compute there has that sign,
+# so the function cannot fire in the step: `slip_events` gives g[0] (and g[2]) exactly as `events`
+# does and a placeholder 1 for the other two, and a check sees the same crossings either way; where
+# g[0] is enclosed above zero too, no check is needed at all.  The enclosure is midpoint-radius
+# interval arithmetic on the same expressions, each operation's radius widened by `_IV_ROUNDING`
+# of its value, far more than the round-off of the interval arithmetic and of the direct
+# evaluation together.
+
+_IV_ROUNDING = 1e-14
+
+
+@njit(cache=True, inline="always")
+def _iv(c, r):
+    return c, (r + _IV_ROUNDING * abs(c)) * (1.0 + _IV_ROUNDING)
+
+
+@njit(cache=True, inline="always")
+def _iv_add(a, ar, b, br):
+    return _iv(a + b, ar + br)
+
+
+@njit(cache=True, inline="always")
+def _iv_sub(a, ar, b, br):
+    return _iv(a - b, ar + br)
+
+
+@njit(cache=True, inline="always")
+def _iv_mul(a, ar, b, br):
+    return _iv(a * b, abs(a) * br + ar * (abs(b) + br))
+
+
+@njit(cache=True, inline="always")
+def _iv_inv(b, br):
+    """1 / [b - br, b + br] for an interval that excludes 0 (the caller checks it)."""
+    q = b * b - br * br
+    return _iv(b / q, br / q)
+
+
+@njit(cache=True, inline="always")
+def sliding_events_certain(y, rad, p, trig):
+    """Which event functions of the sliding and transition modes (friction direction p[FDIR]) provably
+    keep their sign at every state within rad[j] of y[j], j = 0..3, with room for round-off:
+    2 if all of them (sliding only: N > 0, the Painleve margin g[3] > 0 and the slip's g[0] > 0, so
+    that nothing can fire), 1 if N and g[3] (`slip_events` may stand in for `events`), else 0.
+    `trig` is `rhs_events`' at y."""
+    m, J, r, R, L, g = p[_M], p[_J], p[_R_J], p[_R_B], p[_L], p[_G]
+    q1, q1r = y[0], rad[0]
+    q2, q2r = y[1], rad[1]
+    q1d, q1dr = y[2], rad[2]
+    q2d, q2dr = y[3], rad[3]
+    sin_d, cos_d, sin_q1, cos_q1, sin_q2 = trig
+    c, cr = _iv(R - r, 0.0)
+    d, dr = _iv_sub(q2, q2r, q1, q1r)
+    cd, cdr = _iv(cos_d, dr + _IV_ROUNDING)  # |sin'|, |cos'| <= 1; the trig values within 1 ulp
+    sd, sdr = _iv(sin_d, dr + _IV_ROUNDING)
+    s1, s1r = _iv(sin_q1, q1r + _IV_ROUNDING)
+    c1, c1r = _iv(cos_q1, q1r + _IV_ROUNDING)
+    s2, s2r = _iv(sin_q2, q2r + _IV_ROUNDING)
+    k = p[_FDIR] * p[_MUK]
+    mL, mLr = _iv(m * L, 0.0)
+    mg, mgr = _iv(m * g, 0.0)
+    q1d2, q1d2r = _iv_mul(q1d, q1dr, q1d, q1dr)
+    q2d2, q2d2r = _iv_mul(q2d, q2dr, q2d, q2dr)
+    # b1 = m L q2'^2 sd - m g sin q1
+    x, xr = _iv_mul(mL, mLr, q2d2, q2d2r)
+    x, xr = _iv_mul(x, xr, sd, sdr)
+    z, zr = _iv_mul(mg, mgr, s1, s1r)
+    b1, b1r = _iv_sub(x, xr, z, zr)
+    # b2 = -m L c q1'^2 sd - m g L sin q2
+    x, xr = _iv_mul(mL, mLr, c, cr)
+    x, xr = _iv_mul(x, xr, q1d2, q1d2r)
+    x, xr = _iv_mul(x, xr, sd, sdr)
+    z, zr = _iv_mul(mg, mgr, L, 0.0)
+    z, zr = _iv_mul(z, zr, s2, s2r)
+    b2, b2r = _iv_sub(-x, xr, z, zr)
+    # b3 = m (c q1'^2 + L q2'^2 cd + g cos q1)
+    x, xr = _iv_mul(c, cr, q1d2, q1d2r)
+    z, zr = _iv_mul(L, 0.0, q2d2, q2d2r)
+    z, zr = _iv_mul(z, zr, cd, cdr)
+    x, xr = _iv_add(x, xr, z, zr)
+    z, zr = _iv_mul(g, 0.0, c1, c1r)
+    x, xr = _iv_add(x, xr, z, zr)
+    b3, b3r = _iv_mul(m, 0.0, x, xr)
+    # den = m L^2 sd^2 + k m L sd (L cd - r) + J, and its frictionless value J + m L^2 sd^2
+    x, xr = _iv_mul(mL, mLr, L, 0.0)
+    z, zr = _iv_mul(sd, sdr, sd, sdr)
+    mL2sd2, mL2sd2r = _iv_mul(x, xr, z, zr)
+    x, xr = _iv_mul(L, 0.0, cd, cdr)
+    x, xr = _iv_sub(x, xr, r, 0.0)
+    z, zr = _iv(k * m, 0.0)
+    z, zr = _iv_mul(z, zr, L, 0.0)
+    z, zr = _iv_mul(z, zr, sd, sdr)
+    z, zr = _iv_mul(z, zr, x, xr)
+    den, denr = _iv_add(mL2sd2, mL2sd2r, z, zr)
+    den, denr = _iv_add(den, denr, J, 0.0)
+    base, baser = _iv_add(mL2sd2, mL2sd2r, J, 0.0)
+    if not (den - denr > 0.0 and base - baser > 0.0):
+        return 0
+    # q2'' = (b2 + k r b3 - L cd (b1 + k b3)) / den; N = b3 + m L sd q2''
+    x, xr = _iv(k * r, 0.0)
+    x, xr = _iv_mul(x, xr, b3, b3r)
+    num, numr = _iv_add(b2, b2r, x, xr)
+    x, xr = _iv_mul(k, 0.0, b3, b3r)
+    x, xr = _iv_add(b1, b1r, x, xr)
+    z, zr = _iv_mul(L, 0.0, cd, cdr)
+    z, zr = _iv_mul(z, zr, x, xr)
+    num, numr = _iv_sub(num, numr, z, zr)
+    x, xr = _iv_inv(den, denr)
+    q2dd, q2ddr = _iv_mul(num, numr, x, xr)
+    x, xr = _iv_mul(mL, mLr, sd, sdr)
+    x, xr = _iv_mul(x, xr, q2dd, q2ddr)
+    N, Nr = _iv_add(b3, b3r, x, xr)
+    x, xr = _iv_inv(base, baser)
+    ratio, ratior = _iv_mul(den, denr, x, xr)
+    if not (N - Nr > 0.0 and ratio - ratior - PAINLEVE_MARGIN > _IV_ROUNDING):
+        return 0
+    if p[_MODE] != SLIDING:
+        return 1
+    # g[0] = -friction_dir slip - eps1, slip = (R - r) q1' + r q2'
+    x, xr = _iv_mul(R - r, 0.0, q1d, q1dr)
+    z, zr = _iv_mul(r, 0.0, q2d, q2dr)
+    x, xr = _iv_add(x, xr, z, zr)
+    x, xr = _iv_sub(-p[_FDIR] * x, xr, p[_EPS1], 0.0)
+    return 2 if x - xr > 0.0 else 1
+
+
+@njit(cache=True, inline="always")
+def slip_events(t, y, p, g):
+    """`events` of the sliding and transition modes where `sliding_events_certain` is 1: g[0] and
+    g[2] from q1', q2' (y[2], y[3]) exactly as `events` computes them, 1 for g[1] and g[3]."""
+    q1d, q2d = y[2], y[3]
+    slip = (p[_R_B] - p[_R_J]) * q1d + p[_R_J] * q2d
+    s = -p[_FDIR]
+    if p[_MODE] == SLIDING:
+        g[0] = s * slip - p[_EPS1]
+        g[2] = 1.0
+    else:
+        g[0] = s * slip - p[_EPS2]
+        g[2] = s * slip + p[_EPS1]
+    g[1] = 1.0
+    g[3] = 1.0
 
 
 #: The crossing direction of each event function (`events`) per mode: -1 falling, +1 rising, 0 either.

@@ -29,7 +29,7 @@ def params(case: Case) -> np.ndarray:
                      m, L, case.gravity, 0.0])
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def rhs_values(q, qd, tau, p):
     """(q'', tau') of Eqs. 11-12 with sgn q' = p[7] (the segment's direction)."""
     qdd = (-p[1] * np.sin(q) - tau) / p[0]
@@ -37,7 +37,7 @@ def rhs_values(q, qd, tau, p):
     return qdd, p[2] * qd * u * u
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def rhs(t, y, p, dy):
     qdd, taud = rhs_values(y[0], y[1], y[2], p)
     dy[0] = y[1]
@@ -46,14 +46,22 @@ def rhs(t, y, p, dy):
     dy[3] = -y[2] * y[1]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def events(t, y, p, g):
     g[0] = y[1]
     g[1] = 1.0
 
 
+@njit(cache=True)
+def _loads(q, qd, qdd, m, L, g):
+    out = np.empty(q.size)
+    for i in range(q.size):
+        out[i] = pin_load(q[i], qd[i], qdd[i], m, L, g)
+    return out
+
+
 def outputs(y, p):
     """(bearing load |R| of Eq. 13, friction torque on the pendulum) per sample."""
     qdd = (-p[1] * np.sin(y[:, 0]) - y[:, 2]) / p[0]
-    return pin_load(y[:, 0], y[:, 1], qdd, p[4], p[5], p[6]), -y[:, 2]
+    return _loads(y[:, 0], y[:, 1], qdd, p[4], p[5], p[6]), -y[:, 2]
 

@@ -28,7 +28,7 @@ def params(case: Case) -> np.ndarray:
                      case.journal_radius, 0.0])
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def accel(q, qd, p):
     """q'' solving Eq. 14 with sgn q' = p[6] (Newton on the monotone residual)."""
     I, m, L, g, mu, r, s = p[0], p[1], p[2], p[3], p[4], p[5], p[6]
@@ -47,7 +47,7 @@ def accel(q, qd, p):
     return a
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def rhs(t, y, p, dy):
     a = accel(y[0], y[1], p)
     dy[0] = y[1]
@@ -55,7 +55,7 @@ def rhs(t, y, p, dy):
     dy[2] = -pin_load(y[0], y[1], a, p[1], p[2], p[3]) * p[4] * p[5] * abs(y[1])
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def events(t, y, p, g):
     g[0] = y[1]
     g[1] = 1.0

@@ -15,7 +15,7 @@ from numba import njit
 EVENT_DIRECTIONS = np.array([0.0, -1.0])
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def pin_load(q, qd, qdd, m, L, g):
     """|R| of Eq. 13: the resultant of gravity and inertia forces on the journal, N."""
     x = L * qdd + g * np.sin(q)

@@ -39,7 +39,7 @@ def equivalent_linear_coefficient(case: Case) -> float:
     return case.lubricant_viscosity * case.bearing_width * 2 * r * r * R / (R - r)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def bearing_load(q, qd, p):
     """N of Eq. 16, m (L q'^2 + g cos q); m g (= |R|) for a balanced rotor (L = 0), N."""
     if p[3] == 0.0:
@@ -47,7 +47,7 @@ def bearing_load(q, qd, p):
     return p[2] * (p[3] * qd * qd + p[4] * np.cos(q))
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def power_law_torque(q, qd, p):
     """Friction torque of Eq. 15 (with N of Eq. 16), N m."""
     N = bearing_load(q, qd, p)
@@ -56,7 +56,7 @@ def power_law_torque(q, qd, p):
     return p[5] * abs(qd) ** p[6] * N ** (1.0 - p[6]) * np.sign(qd)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def rhs_power(t, y, p, dy):
     tau = power_law_torque(y[0], y[1], p)
     dy[0] = y[1]
@@ -64,7 +64,7 @@ def rhs_power(t, y, p, dy):
     dy[2] = -tau * y[1]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def rhs_linear(t, y, p, dy):
     tau = p[7] * y[1]
     dy[0] = y[1]
@@ -72,7 +72,7 @@ def rhs_linear(t, y, p, dy):
     dy[2] = -tau * y[1]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def events(t, y, p, g):
     g[0] = y[1]
     g[1] = bearing_load(y[0], y[1], p)

@@ -10,6 +10,7 @@ from importlib import metadata
 from typing import Any
 
 import numpy as np
+from numba import njit
 
 from ..case import Case
 from ..errors import CaseError
@@ -66,3 +67,52 @@ def model_meta(model: str, case: Case, wall0: float, *, solver: dict, options: d
         "message": message,
         **(extra or {}),
     }
+
+
+def kept_rows(mask: np.ndarray) -> slice | np.ndarray:
+    """An index for the rows where `mask` holds: a slice (views, no copy) where they are a leading run,
+    as the grid's filled rows are; else the mask itself."""
+    n = int(np.count_nonzero(mask))
+    return slice(0, n) if mask[:n].all() else mask
+
+
+def insert_rows(base: np.ndarray, at: np.ndarray, rows: np.ndarray) -> np.ndarray:
+    """`np.insert(base, at, rows, axis=0)` for non-decreasing `at` (rows for one place keep their order),
+    in one compiled pass (np.insert masks every row)."""
+    at = np.ascontiguousarray(at, dtype=np.intp)
+    if base.ndim == 1:
+        return _insert_1d(base, at, rows)
+    return _insert_2d(base, at, rows.reshape(-1, base.shape[1]))
+
+
+@njit(cache=True)
+def _insert_1d(base, at, rows):
+    n, m = base.shape[0], at.size
+    out = np.empty(n + m, base.dtype)
+    src = k = 0
+    for i in range(n + m):
+        if k < m and at[k] == src:
+            out[i] = rows[k]
+            k += 1
+        else:
+            out[i] = base[src]
+            src += 1
+    return out
+
+
+@njit(cache=True)
+def _insert_2d(base, at, rows):
+    n, w = base.shape
+    m = at.size
+    out = np.empty((n + m, w), base.dtype)
+    src = k = 0
+    for i in range(n + m):
+        if k < m and at[k] == src:
+            for j in range(w):
+                out[i, j] = rows[k, j]
+            k += 1
+        else:
+            for j in range(w):
+                out[i, j] = base[src, j]
+            src += 1
+    return out

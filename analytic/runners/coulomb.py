@@ -35,7 +35,7 @@ from ..errors import SimulationError
 from ..solver import dop853
 from ..solver.dispatch import COULOMB
 from ..trajectory import Trajectory
-from .bookkeeping import model_meta, sampling_grid, solver_tolerances
+from .bookkeeping import insert_rows, kept_rows, model_meta, sampling_grid, solver_tolerances
 
 
 def _painleve_text(case: Case, y: np.ndarray, fdir: float, p: np.ndarray) -> str:
@@ -90,6 +90,9 @@ def simulate(
                       friction_torque=torque, friction_work=y_s[:, 4], contact_fraction=np.ones(t_s.size))
 
 
+_PHASE_LABELS = np.array(PHASE_NAMES, dtype="<U10")  # the dtype `Trajectory` keeps
+
+
 class _HybridRun:
     """One run's state: the current mode, the output buffers (the grid's samples, the solver's
     points, both sides of every switch), the event log and the counters."""
@@ -98,9 +101,10 @@ class _HybridRun:
         self.case, self.grid, self.eps1, self.eps2 = case, grid, eps1, eps2
         self.p = run_params(case, eps1, eps2)
         self.y = np.array([case.q1_initial, case.q2_initial, case.q1dot_initial, case.q2dot_initial, 0.0])
-        self.out_y = np.full((grid.size if grid is not None else 0, 5), np.nan)
+        self.out_y = np.empty((grid.size if grid is not None else 0, 5))  # rows [0, gi) filled
         self.out_mode = np.zeros(self.out_y.shape[0], dtype=np.int8)
         self.out_fdir = np.zeros(self.out_y.shape[0])
+        self.gi = 0
         self.sol_t = np.empty(100_000)
         self.sol_y = np.empty((100_000, 5))
         self.si = 0
@@ -160,7 +164,7 @@ class _HybridRun:
         """Integrate mode after mode until t_end, contact loss or Painleve's paradox: (status, message)."""
         grid = self.grid if self.grid is not None else np.empty(0)
         t, y, p = 0.0, self.y, self.p
-        gi, h = 0, 0.0
+        gi, h = self.gi, 0.0
         new_segment = True
         while True:
             p[MODE_SLOT], p[FDIR_SLOT] = self.mode, self.fdir
@@ -176,6 +180,7 @@ class _HybridRun:
             if progress is not None:
                 progress(t_new, t_end)
             self.out_mode[g0:gi], self.out_fdir[g0:gi] = self.mode, self.fdir
+            self.gi = gi
             self.seg_bounds[-1] = (self.seg_bounds[-1][0], self.si, self.mode, self.fdir)
             t, y = t_new, y_new.copy()
             new_segment = False
@@ -238,21 +243,24 @@ class _HybridRun:
             for a, b, mode_k, fdir_k in self.seg_bounds:
                 modes[a:b], fdirs[a:b] = mode_k, fdir_k
         else:
+            # the grid's samples (times rising, unique) with both sides of every switch merged in: a
+            # switch goes before a grid sample at its own time, and the switches keep their order by
+            # (time, pre before post)
             breaks = self.breaks
-            keep = ~np.isnan(self.out_y[:, 0])
-            bt = np.array([b_[0] for b_ in breaks])
-            rank = np.concatenate([np.full(int(keep.sum()), 2), [b_[1] for b_ in breaks]])
-            t_all = np.concatenate([self.grid[keep], bt])
-            order = np.lexsort((rank, t_all))
-            t_s = t_all[order]
-            y_s = np.concatenate([self.out_y[keep], np.array([b_[2] for b_ in breaks]).reshape(-1, 5)])[order]
-            modes = np.concatenate([self.out_mode[keep], np.array([b_[3] for b_ in breaks], dtype=np.int8)])[order]
-            fdirs = np.concatenate([self.out_fdir[keep], np.array([b_[4] for b_ in breaks])])[order]
+            keep = kept_rows(~np.isnan(self.out_y[:self.gi, 0]))
+            t_g = self.grid[keep]
+            bt = np.array([b_[0] for b_ in breaks], dtype=float)
+            ob = np.lexsort((np.array([b_[1] for b_ in breaks], dtype=np.intp), bt))
+            at = np.searchsorted(t_g, bt[ob], side="left")
+            t_s = insert_rows(t_g, at, bt[ob])
+            y_s = insert_rows(self.out_y[keep], at, np.array([b_[2] for b_ in breaks]).reshape(-1, 5)[ob])
+            modes = insert_rows(self.out_mode[keep], at, np.array([b_[3] for b_ in breaks], dtype=np.int8)[ob])
+            fdirs = insert_rows(self.out_fdir[keep], at, np.array([b_[4] for b_ in breaks], dtype=float)[ob])
         N = np.empty(t_s.size)
         slip = np.empty(t_s.size)
         torque = np.empty(t_s.size)
         outputs(y_s, modes, fdirs, self.p, N, slip, torque)
-        return t_s, y_s, N, slip, torque, np.array(PHASE_NAMES)[modes]
+        return t_s, y_s, N, slip, torque, _PHASE_LABELS.take(modes.astype(np.intp))
 
 
 def _break_away(F_required: float, eps2: float) -> tuple[int, float]:

@@ -21,8 +21,10 @@ from ..equations.pendulum import EVENT_DIRECTIONS
 from ..errors import SimulationError
 from ..solver import dispatch, dop853
 from ..trajectory import Trajectory
-from .bookkeeping import model_meta, sampling_grid, solver_tolerances
+from .bookkeeping import insert_rows, kept_rows, model_meta, sampling_grid, solver_tolerances
 
+
+_PHASE_LABELS = np.array(["sliding", "rolling"], dtype="<U10")  # stuck: rolling; the dtype `Trajectory` keeps
 
 #: A guard against Zeno-like chattering: the paper's 15 s runs have 19 reversals, a 60 s run 80.
 MAX_REVERSALS = 10_000
@@ -60,7 +62,7 @@ def run(
     t_s, y_s, st = seg.samples()
     normal, torque = outputs(y_s, p)
     nan = np.full(t_s.size, np.nan)
-    phase = np.array(["sliding", "rolling"])[st.astype(np.intp)]
+    phase = _PHASE_LABELS.take(st.astype(np.intp))
     meta = model_meta(
         model, case, wall0,
         solver={"method": solver_name, "rtol": rtol, "atol": atol, "n_steps": seg.n_steps, "n_rhs": seg.n_rhs},
@@ -77,8 +79,9 @@ class _Segments:
     def __init__(self, model: str, kind: int, p: np.ndarray, y0: np.ndarray, grid: np.ndarray | None):
         self.model, self.kind, self.p, self.y, self.grid = model, kind, p, y0, grid
         n = y0.size
-        self.out_y = np.full((grid.size if grid is not None else 0, n), np.nan)
+        self.out_y = np.empty((grid.size if grid is not None else 0, n))  # rows [0, gi) filled
         self.stuck = np.zeros(self.out_y.shape[0], dtype=bool)
+        self.gi = 0
         self.sol_t = np.empty(20_000)
         self.sol_y = np.empty((20_000, n))
         self.si = 0
@@ -96,7 +99,7 @@ class _Segments:
         """Segment after segment until t_end, a stuck rest or contact loss: (status, message)."""
         kind, p, y, grid = self.kind, self.p, self.y, self.grid
         empty = np.empty(0)
-        t, gi, h = 0.0, 0, 0.0
+        t, gi, h = 0.0, self.gi, 0.0
         sign = np.sign(y[1]) if y[1] != 0 else 0.0
         while True:
             if sign == 0.0:  # at rest: moves the way the model's acceleration points, or stays
@@ -113,6 +116,7 @@ class _Segments:
                 kind, EVENT_DIRECTIONS, t, y, t_end, p, rtol, atol, h,
                 grid if grid is not None else empty, gi, self.out_y, self.sol_t, self.sol_y, self.si, 10_000_000,
                 event_resolution)
+            self.gi = gi
             y = y_new.copy()
             self.n_steps += ns
             self.n_rhs += nr
@@ -147,8 +151,10 @@ class _Segments:
         self.sol_stuck.append((self.si - 1, self.si))
         if self.grid is not None:
             rest = self.grid >= t
+            self.out_y[self.gi:] = np.nan  # (rows the integration did not reach, if any, stay out)
             self.out_y[rest] = y
             self.stuck[rest] = True
+            self.gi = self.grid.size
         if self.si < self.sol_t.size and t < t_end:
             self.sol_t[self.si], self.sol_y[self.si] = t_end, y
             self.si += 1
@@ -163,14 +169,17 @@ class _Segments:
             for a, b in self.sol_stuck:
                 st[a:b] = True
             return t_s, y_s, st
-        keep = ~np.isnan(self.out_y[:, 0])
+        keep = kept_rows(~np.isnan(self.out_y[:self.gi, 0]))
         t_s, y_s, st = self.grid[keep], self.out_y[keep], self.stuck[keep]
         if self.breaks:
-            t_all = np.concatenate([t_s, [b[0] for b in self.breaks]])
-            order = np.argsort(t_all, kind="stable")
-            t_s = t_all[order]
-            y_s = np.concatenate([y_s, np.array([b[1] for b in self.breaks])])[order]
-            st = np.concatenate([st, [b[2] for b in self.breaks]])[order]
+            # the reversals merged into the grid's samples (times rising, unique): a reversal goes after a
+            # grid sample at its own time, the reversals in their order of time
+            bt = np.array([b[0] for b in self.breaks], dtype=float)
+            ob = np.argsort(bt, kind="stable")
+            at = np.searchsorted(t_s, bt[ob], side="right")
+            t_s = insert_rows(t_s, at, bt[ob])
+            y_s = insert_rows(y_s, at, np.array([b[1] for b in self.breaks])[ob])
+            st = insert_rows(st, at, np.array([b[2] for b in self.breaks], dtype=bool)[ob])
         return t_s, y_s, st
 
 

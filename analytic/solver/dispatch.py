@@ -16,7 +16,7 @@ from ..equations import coulomb, dahl, friction_circle, viscous
 COULOMB, DAHL, FRICTION_CIRCLE, VISCOUS_LINEAR, VISCOUS_POWER = range(5)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def rhs(kind, t, y, p, dy):
     """dy = f(t, y) of model `kind`."""
     if kind == COULOMB:
@@ -31,7 +31,7 @@ def rhs(kind, t, y, p, dy):
         viscous.rhs_power(t, y, p, dy)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def events(kind, t, y, p, g):
     """Event functions g(t, y) of model `kind`."""
     if kind == COULOMB:
@@ -42,3 +42,46 @@ def events(kind, t, y, p, g):
         friction_circle.events(t, y, p, g)
     else:
         viscous.events(t, y, p, g)
+
+
+@njit(cache=True)
+def event_inputs(kind):
+    """How many leading state components the event functions of model `kind` read (the rest,
+    internal variables and the friction work, need not be interpolated to check them)."""
+    if kind == COULOMB:
+        return 4  # q1, q2, q1', q2'
+    return 2  # q, q'
+
+
+@njit(cache=True, inline="always")
+def rhs_events(kind, t, y, p, dy, g):
+    """`rhs` and `events` at one state; returns what `certain_events` needs of it (trigonometric
+    values the Coulomb model computes anyway; zeros for the others)."""
+    if kind == COULOMB:
+        return coulomb.rhs_events(t, y, p, dy, g)
+    rhs(kind, t, y, p, dy)
+    events(kind, t, y, p, g)
+    return (0.0, 0.0, 0.0, 0.0, 0.0)
+
+
+#: The state components (first, last + 1) that `partial_events` reads.
+PARTIAL_INPUTS = (2, 4)
+
+
+@njit(cache=True, inline="always")
+def certain_events(kind, y, rad, p, trig):
+    """What a step whose states all lie within rad[j] of y[j] (its dense output) needs checked:
+    0 every event function (`events`); 1 only those `partial_events` computes, the others provably
+    keeping their sign; 2 none, no event function can fire in the step.  So far the Coulomb model
+    while sliding or in the transition (its N and Painleve margin, and the slip while sliding); 0
+    for the others.  `trig` is `rhs_events`' value at y."""
+    if kind == COULOMB and p[coulomb.MODE_SLOT] != coulomb.ROLLING:
+        return coulomb.sliding_events_certain(y, rad, p, trig)
+    return 0
+
+
+@njit(cache=True, inline="always")
+def partial_events(kind, t, y, p, g):
+    """`events` where `certain_events` is 1: the event functions that can fire computed as
+    `events` computes them, a positive placeholder for the others (from y[PARTIAL_INPUTS] only)."""
+    coulomb.slip_events(t, y, p, g)

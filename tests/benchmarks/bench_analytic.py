@@ -43,7 +43,7 @@ def scipy_coulomb(case: Case, t_end: float, rtol: float):
     _, _, F = coulomb.rolling_accel(y[0], y[1], y[3], p)
     mode, fdir = coulomb.TRANSITION, math.copysign(1.0, F)
     t, n_events, n_rhs = 0.0, 0, 0
-    g = np.empty(3)
+    g = np.empty(4)
     while t < t_end:
         p[10], p[11] = mode, fdir
         dy = np.empty(5)
