@@ -18,7 +18,7 @@ May import: `analytic` (the types, and the Coulomb model's mechanical energy); n
 
 from .catalogue import (CATALOGUE, DEG, FAST_AMPLITUDE_TOLERANCE_PERCENT, FREQUENCY_TOLERANCE_PERCENT,
                         SWING_AMPLITUDE_TOLERANCE_DEG, UNITS, Metric, MetricSpec, Tolerance)
-from .events import (EventMatch, SwingEnds, TubeResult, match_events, match_in_order, phase_runs, rolling_time_near,
+from .events import (EventMatch, SwingEnds, TubeResult, match_events, match_in_order, phase_runs, rolling_per_swing_end, rolling_time_near,
                      swing_ends, tube)
 from .grids import common_grid, on_grid, sampling_step
 from .motion import motion_summary
@@ -36,5 +36,5 @@ __all__ = ["CATALOGUE", "DEG", "HIGH_CUTOFF_FACTOR", "EventMatch", "FAST_AMPLITU
            "SWING_AMPLITUDE_TOLERANCE_DEG", "Signals", "SwingEnds", "Tolerance", "TubeResult", "UNITS", "common_grid",
            "compare_pair", "contact_mode_frequency", "derive_tolerances", "dissipated_energy", "dominant_frequency",
            "fast_part", "first_stop", "has_swing", "high_part", "inner_samples", "low_pass", "match_events", "match_in_order", "mean_frequency", "motion_summary", "on_grid", "pair_metrics",
-           "pendulum_frequency", "pendulum_swing_ends", "phase_runs", "rest_state", "rolling_period", "rolling_rock_bound", "rolling_rock_gain", "rolling_time_near", "sampling_step", "signals",
+           "pendulum_frequency", "pendulum_swing_ends", "phase_runs", "rest_state", "rolling_period", "rolling_rock_bound", "rolling_per_swing_end", "rolling_rock_gain", "rolling_time_near", "sampling_step", "signals",
            "slow_part", "spin_down", "spin_down_closed_form", "summary", "swing_ends", "swing_merge_window", "touch_windows", "tube"]

@@ -202,6 +202,15 @@ def match_events(ref: Iterable[float], test: Iterable[float], tol: float) -> Eve
                       [float(b) for j, b in enumerate(s) if j not in used_s])
 
 
+def rolling_per_swing_end(ends_t: np.ndarray, runs: np.ndarray, t0: float) -> np.ndarray:
+    """Rolling time (s) of each swing end after the release: `rolling_time_near` over every swing end,
+    the release's own window left out where the motion starts at rest (swing end 0 at `t0`): a roll at
+    the release belongs to the release, not to the first swing.  The report's claims, the sweeps and
+    the notebooks all count "rolling per swing end" this way."""
+    per = rolling_time_near(ends_t, runs)
+    return per[1:] if ends_t.size and ends_t[0] == t0 else per
+
+
 def rolling_time_near(ref_ends: np.ndarray, runs: np.ndarray) -> np.ndarray:
     """Rolling time (s) of `runs` assigned to each swing end: the overlap of every run with
     the window between the midpoints to the neighbouring swing ends."""

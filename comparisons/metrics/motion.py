@@ -10,7 +10,7 @@ import numpy as np
 from analytic.case import Case
 from analytic.trajectory import Trajectory
 
-from .events import phase_runs, rolling_time_near
+from .events import phase_runs, rolling_per_swing_end
 from .grids import sampling_step
 from .oscillation import contact_mode_frequency, fast_part, mean_frequency
 from .signals import pendulum_swing_ends
@@ -22,7 +22,7 @@ def motion_summary(case: Case, tr: Trajectory) -> dict[str, Any]:
     ends = pendulum_swing_ends(case, tr.t, tr.q2, tr.q2dot, window_share=0.5)
     amp = np.abs(ends.q2)
     runs = phase_runs(tr.t, tr.phase, "rolling")
-    per_end = rolling_time_near(ends.t[1:], runs) if len(ends) > 1 else np.zeros(0)
+    per_end = rolling_per_swing_end(ends.t, runs, float(tr.t[0]))
     freq = None
     if np.all(np.isfinite(tr.q1)):
         dt = sampling_step(tr)

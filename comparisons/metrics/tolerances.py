@@ -58,6 +58,9 @@ def derive_tolerances(case: Case, ref: Signals, kind: str = "engine",
     n_ends = max(len(ref.ends), 1)
     m, g, L = case.mass, case.gravity, case.arm_length
     share = m * L**2 / case.pivot_inertia
+    dN_swing = 2 * m * g * share * math.sin(A0) * dA
+    dN_contact = m * g * float(np.max(np.abs(np.sin(ref.tr.q1)))) * dA if ref.has_q1 else 0.0
+    dN = max(dN_swing, dN_contact)
     q1_fast_rms = float(np.sqrt(np.mean(ref.q1_fast**2))) if ref.has_q1 else 0.0
     q1_fast_peak = float(np.max(np.abs(ref.q1_fast))) if ref.has_q1 else 0.0
     d = {
@@ -106,14 +109,16 @@ def derive_tolerances(case: Case, ref: Signals, kind: str = "engine",
         "rolling_time_total_error": ((dt_event + dt_swing) * math.sqrt(n_ends), (
             f"(dt_e + dt) sqrt(n) over the reference's n = {n_ends} swing ends: independent per-swing-end errors within "
             "dt_e + dt; a systematic bias of more than (dt_e + dt) / sqrt(n) per swing end fails")),
-        "normal_force_range_error": (2 * m * g * share * math.sin(A0) * dA, (
-            "the change of the load at the bottom of the first swing, m g (1 + 2 (m L^2 / (m L^2 + J)) (1 - cos A0)), "
-            "that dA causes: 2 m g (m L^2 / (m L^2 + J)) sin(A0) dA (a reference released dA higher or lower "
-            "differs by 0.98 x this in the paper case)")),
+        "normal_force_range_error": (dN, (
+            "the larger of two load changes an error dA causes: at the bottom of the first swing, where the load is "
+            "m g (1 + 2 (m L^2 / (m L^2 + J)) (1 - cos A0)), 2 m g (m L^2 / (m L^2 + J)) sin(A0) dA "
+            f"({dN_swing:.3g} N; a reference released dA higher or lower differs by 0.98 x this in the paper case), and "
+            f"where the contact sits, N = m g cos q1 at rest, m g max|sin q1| dA ({dN_contact:.3g} N), which remains "
+            "when the swing vanishes (a load held at rest)")),
         "energy_dissipated_error": (m * g * L * math.sin(A0) * dA, (
             "the potential energy of dA at the release angle, m g L sin(A0) dA: the energy an amplitude error at "
             "the tolerance amounts to at the largest swing")),
-        **_contact_tolerances(case, ref, 2 * m * g * share * math.sin(A0) * dA),
+        **_contact_tolerances(case, ref, dN),
         **_end_tolerances(ref, A, dA, T0),
     }
     out = {name: Tolerance(v, why) for name, (v, why) in d.items()}

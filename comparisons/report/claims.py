@@ -172,7 +172,7 @@ def _sticking_and_brief(ctx: _Context) -> tuple[Claim, Claim]:
     c3 = Claim("rolling-brief", "rolling occurs briefly at the end of each swing of the pendulum", "text below Eq. 10, Fig. 2",
                f"every swing end's rolling lasts less than {100 * BRIEF_SHARE:g} % of the half period")
     if coul is not None:
-        per = metrics.rolling_time_near(coul.sig.ends.t, coul.sig.rolling)[1:]
+        per = metrics.rolling_per_swing_end(coul.sig.ends.t, coul.sig.rolling, float(coul.sig.tr.t[0]))
         n = int(per.size)
         with_roll = int(np.sum(per > 0))
         c2.numbers = {"swing_ends": n, "with_rolling": with_roll, "rolling_phases": int(len(coul.sig.rolling)),

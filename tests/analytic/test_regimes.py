@@ -109,7 +109,7 @@ def test_static_hold_slides_with_one_coefficient():
 def _rolling_per_swing_end(case, tr):
     (g,) = metrics.on_grid([tr], metrics.common_grid([tr]))
     sig = metrics.signals(case, g, 0.0)
-    return metrics.rolling_time_near(sig.ends.t, sig.rolling)[1:]  # the release excluded
+    return metrics.rolling_per_swing_end(sig.ends.t, sig.rolling, float(g.t[0]))  # the release excluded
 
 
 def test_wide_clearance_rolls_longer_at_every_swing_end():
