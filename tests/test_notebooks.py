@@ -7,11 +7,20 @@ notebooks/ with the repository on PYTHONPATH, so the working tree is what runs. 
 kernels are compiled once before the first notebook (a cold cache costs ~40 s, which is
 not the notebooks' time).  Notebook 3 runs a second time with the engine packages hidden,
 to check that it still runs, with a note, where an engine is unavailable.
+
+Each notebook runs once per session (`executed`); notebooks 1, 2 and 4 get one extra cell at the
+end, a *probe* that prints, as JSON, the values their text quotes or argues from (the notebook's
+own variables), and the ``test_*_text`` tests check every statement of the Markdown against them:
+a statement the outputs contradict fails here.
 """
 
 from __future__ import annotations
 
+import itertools
+import json
+import math
 import os
+import re
 import sys
 import time
 from pathlib import Path
@@ -62,14 +71,24 @@ def hidden_engines(tmp_path_factory) -> Path:
     return stubs
 
 
-def execute(path: Path, kernel_dir: Path, extra_path: tuple[Path, ...] = ()):
+PROBE_MARK = "<<probe>>"
+
+
+def execute(path: Path, kernel_dir: Path, extra_path: tuple[Path, ...] = (), probe: str | None = None):
     """Run the notebook at `path` in a fresh kernel; returns (the executed notebook, its wall time).
-    Raises nbclient's CellExecutionError on the first failing cell."""
+    With `probe` (a Python expression over the notebook's variables), one more cell at the end prints
+    it as JSON (`probed` reads it back).  Raises nbclient's CellExecutionError on the first failing cell."""
     from jupyter_client.kernelspec import KernelSpecManager
     from jupyter_client.manager import AsyncKernelManager
     from jupyter_core.utils import run_sync
 
     nb = jupytext.read(path)
+    if probe is not None:
+        nb.cells.append(nbformat_v4().new_code_cell(
+            "import json as _json\n"
+            "def _plain(o):\n"
+            "    return o.tolist() if hasattr(o, 'tolist') else float(o)\n"
+            f"print({PROBE_MARK!r} + _json.dumps({probe}, default=_plain))"))
     km = AsyncKernelManager(kernel_name=KERNEL, kernel_spec_manager=KernelSpecManager(kernel_dirs=[str(kernel_dir)]))
     client = nbclient.NotebookClient(nb, km=km, kernel_name=KERNEL, timeout=CELL_TIMEOUT, allow_errors=False,
                                      resources={"metadata": {"path": str(path.parent)}})
@@ -81,6 +100,24 @@ def execute(path: Path, kernel_dir: Path, extra_path: tuple[Path, ...] = ()):
         if km.has_kernel:
             run_sync(km.shutdown_kernel)(now=True)
     return nb, time.perf_counter() - start
+
+
+def nbformat_v4():
+    import nbformat
+
+    return nbformat.v4
+
+
+def probed(nb) -> dict:
+    """The probe cell's values (see `execute`)."""
+    out = "".join(o.get("text", "") for o in nb.cells[-1].get("outputs", []))
+    assert PROBE_MARK in out, out[-2000:]
+    return json.loads(out.split(PROBE_MARK, 1)[1])
+
+
+def markdown(nb) -> str:
+    """All Markdown text of the notebook."""
+    return "\n".join(c.source for c in nb.cells if c.cell_type == "markdown")
 
 
 def texts(nb) -> str:
@@ -97,9 +134,79 @@ def test_notebooks_found():
     assert [p.name[:2] for p in NOTEBOOKS] == ["01", "02", "03", "04"], NOTEBOOKS
 
 
+# What the probe cell prints for each notebook (Python over the notebook's own variables): the numbers its
+# text quotes or argues from.  Keep the names in step with the notebooks.
+PROBES = {
+    "01": """dict(
+        counts=counts, failed=len(failed), first_kind=log[0]["kind"],
+        n_release=release.normal_force[0] / MG, q1_overshoot=release.q1[i_q1] * DEG, t_overshoot=release.t[i_q1],
+        q1_settled=settled.mean() * DEG, n_peak=release.normal_force[i_n] / MG, centripetal=centripetal / case.gravity,
+        offset_plus=offset[sliding & (np.sign(tr.slip) == 1)].mean(), offset_minus=offset[sliding & (np.sign(tr.slip) == -1)].mean(),
+        phi=math.degrees(math.atan(case.mu_kinetic)), f_measured=f_measured, f1=f1, n_slow_max=n_slow.max() / MG, n_bottom=n_bottom,
+        per_end=per_end, long_start=long_start, long_end=long_end, n_phases=n_phases, longer=longer, shorter=shorter,
+        side=[1.0 if q > 0 else -1.0 for q in ends.q2], chatter_periods=chatter_periods,
+        residual=np.max(np.abs(residual)), projection=tr.meta["projection_energy_loss"], lost=lost[-1], work=-tr.friction_work[-1],
+        eig_fast=fast_mode, eig_slow=slow, w0=w0, launch=np.median(launch), rms=rms,
+        periods_per_half_swing=metrics.motion_summary(case, tr)["q1_frequency_hz"] * np.mean(np.diff(ends.t)),
+        predicted_loss=predicted * DEG, mean_loss=metrics.motion_summary(case, tr)["mean_loss_per_half_swing_deg"],
+        amplitudes=np.abs(ends.q2) * DEG, above_mg_share=above_mg_share)""",
+    "02": """dict(
+        steps=steps, q2_difference=q2_difference, rho_exact=rho_exact, rho_paper=case.mu_kinetic * case.journal_radius,
+        final={n: float(a[-1] * DEG) for n, (t, a) in ends.items()},
+        largest={n: float(np.max(np.abs(a[:a_ref.size] - a_ref[:a.size])) * DEG) for n, (t, a) in ends.items()},
+        loss_first={n: float(-np.diff(a)[0] * DEG) for n, (t, a) in ends.items()},
+        loss_last={n: float(-np.diff(a)[-1] * DEG) for n, (t, a) in ends.items()},
+        X_max=X[first].max(), ratio_min=ratio[first].min(), ratio_median=np.median(ratio[first]),
+        slow_limit=np.abs(vp.q2dot[moving][first][ratio[first] > 1]).max(), q_max=np.abs(vp.q2dot[moving][first]).max(),
+        sliding_ratio=np.median(np.abs(w.friction_torque[w.phase == 'sliding']) / (case.journal_radius * w.normal_force[w.phase == 'sliding'])),
+        rolling_min=opposing[rolling].min(), fn_min=ratio_fn.min(), fn_max=ratio_fn.max(), mu_s=case.mu_static, mu_k=case.mu_kinetic,
+        dahl_min=dahl_opposing.min(), dahl_negative_ms=1e3 * np.sum(dahl_opposing < 0) * metrics.sampling_step(wd) / 2,
+        tau_paper=case.dahl_saturation_torque, c_paper=case.viscous_coefficient, quasi_static=quasi_static, effective=effective,
+        tau_fit=tau_fit, c_fit=c_fit, c_energy=c_energy,
+        residual={f"{k[0]} {k[1]}": v for k, v in residual.items()}, fc_largest=fc_diff.max(),
+        loss_ref=loss_ref, fc_loss=np.mean(-np.diff(fc)) * DEG,
+        factor=math.exp(-c_fit * math.pi / (2 * I * omega)), fit_ratios=a_fit[1:] / a_fit[:-1])""",
+    "04": """dict(
+        clearances=CLEARANCES, phi_s=phi_s, mu={k: v for k, v in FRICTION.items()},
+        per_end_median={k: [float(np.median(s["rolls"]["per_end"])) for (kk, c), s in sweep.items() if kk == k] for k in FRICTION},
+        per_end_mean={k: [s["summary"]["mean_rolling_per_swing_end_ms"] for (kk, c), s in sweep.items() if kk == k] for k in FRICTION},
+        long_median={k: [float(np.median(s["rolls"]["duration"])) for (kk, c), s in sweep.items() if kk == k] for k in FRICTION},
+        final={k: [s["summary"]["final_amplitude_deg"] for (kk, c), s in sweep.items() if kk == k] for k in FRICTION},
+        slopes=slopes, estimate_medians=estimate_medians,
+        single={k: np.concatenate([s["rolls"]["duration"] / s["estimate"] for (kk, c), s in sweep.items() if kk == k]) for k in FRICTION},
+        early={f"{k} {c}": s["rolls"]["early"] for (k, c), s in sweep.items()},
+        back={f"{k} {c}": s["rolls"]["q1_back"] for (k, c), s in sweep.items()},
+        net={f"{k} {c}": s["rolls"]["q1_net"] for (k, c), s in sweep.items()},
+        ratio_start={f"{k} {c}": s["rolls"]["ratio_start"] for (k, c), s in sweep.items()},
+        turn_error={f"{k} {c}": v for (k, c), v in turn_error.items()},
+        refined_error={f"{k} {c}": v for (k, c), v in refined_error.items()},
+        away={f"{k} {c}": v for (k, c), v in away.items()},
+        formula_deviation=formula_deviation, periods=periods, period_slopes=period_slopes, roll_slopes=roll_slopes,
+        f_bottom_paper=sweep["paper", CLEARANCES[0]]["f_bottom"], load_paper=sweep["paper", CLEARANCES[0]]["load"] / paper.weight,
+        mean_paper=mean_paper, mean_wide=mean_wide, back_formula=back_formula[before], back_measured=rolls["q1_back"][before])""",
+}
+
+
+@pytest.fixture(scope="session")
+def executed(kernel_dir: Path, warm_numba: None):
+    """run(path) -> (executed notebook, wall time): each notebook once per session, with its probe cell."""
+    cache: dict[Path, tuple] = {}
+
+    def run(path: Path):
+        if path not in cache:
+            cache[path] = execute(path, kernel_dir, probe=PROBES.get(path.name[:2]))
+        return cache[path]
+
+    return run
+
+
+def notebook(prefix: str) -> Path:
+    return next(p for p in NOTEBOOKS if p.name.startswith(prefix))
+
+
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
-def test_notebook_runs(path: Path, kernel_dir: Path, warm_numba: None, record_property) -> None:
-    nb, elapsed = execute(path, kernel_dir)
+def test_notebook_runs(path: Path, executed, record_property) -> None:
+    nb, elapsed = executed(path)
     record_property("runtime_s", round(elapsed, 1))
     print(f"{path.name}: {elapsed:.1f} s")
     assert images(nb) >= 3, "figures missing: %matplotlib inline must come after importing comparisons.plotting"
@@ -120,3 +227,186 @@ def test_kernel_is_this_interpreter(kernel_dir: Path) -> None:
 
     spec = json.loads((kernel_dir / KERNEL / "kernel.json").read_text())
     assert spec["argv"][0] == sys.executable
+
+
+# --------------------------------------------------------------------------- what the text says
+TEACHING = ("01", "02", "04")
+
+
+@pytest.mark.parametrize("prefix", TEACHING)
+def test_notebook_teaches(prefix: str) -> None:
+    """Learning goals, links (the report, the other notebooks), folded answers, and every slider in a cell of
+    its own with the static-rendering note under it (checked on the source: no kernel needed)."""
+    nb = jupytext.read(notebook(prefix))
+    first = " ".join(c.source.replace("#", " ") for c in nb.cells[:1]).split()
+    first = " ".join(first)
+    assert "Learning goals" in first
+    assert "reports/paper/report.md" in first and "Journal of Guidance, Control, and Dynamics" in first
+    others = [p.name for p in NOTEBOOKS if not p.name.startswith(prefix)]
+    text = markdown(nb)
+    assert all(name in text for name in others), [name for name in others if name not in text]
+    assert text.count("<details><summary>Answer</summary>") >= 2
+    sliders = [i for i, c in enumerate(nb.cells) if c.cell_type == "code" and "interact(" in c.source]
+    assert sliders, "no slider"
+    for i in sliders:
+        assert "fig = " not in nb.cells[i].source, "the default figure belongs in the cell above the slider"
+        assert nb.cells[i + 1].cell_type == "markdown" and "static rendering" in nb.cells[i + 1].source
+        assert nb.cells[i - 1].cell_type == "code" and "fig = " in nb.cells[i - 1].source or \
+            nb.cells[i - 2].cell_type == "code" and "fig = " in nb.cells[i - 2].source
+
+
+def test_journal_bearing_text(executed) -> None:
+    """Notebook 1: every statement of its text against its own outputs."""
+    nb, _ = executed(notebook("01"))
+    v, text, source = probed(nb), markdown(nb), notebook("01").read_text()
+    # the equations are written out, the misprints noted, one unit system
+    for eq in ("\\tag{2}", "\\tag{3}", "\\tag{4}", "\\tag{6}", "\\tag{8}", "\\tag{9}", "\\tag{10}"):
+        assert eq in text, eq
+    assert text.count("*The paper prints*") >= 3 and "analytic/EQUATIONS.md" in text
+    assert "uJ" not in source and "µJ" in source
+    assert re.search(r"weight mg\s+44\.48 N", texts(nb))
+    # the events: entries = starts + failed entries; transitions = break-aways + failed entries + the release
+    c = v["counts"]
+    assert c["rolling_entry"] == c["rolling_start"] + v["failed"] and v["failed"] >= 1
+    assert c["transition_start"] == c["rolling_end"] + v["failed"] + 1 and v["first_kind"] == "transition_start"
+    # the release: N far below mg, q1 overshoots the angle it settles at, N spikes, mostly centripetal
+    assert v["n_release"] < 0.3
+    assert 50 < v["q1_overshoot"] < 60 and v["t_overshoot"] < 0.005 and 40 < v["q1_settled"] < v["q1_overshoot"]
+    assert 2.2 < v["n_peak"] < 2.8 and v["centripetal"] > 0.5 * v["n_peak"]
+    # sliding sits a friction angle to one side; the chatter runs faster than f1; the load reaches about 1.5 mg
+    assert v["offset_plus"] < 0 < v["offset_minus"]
+    assert abs(abs(v["offset_plus"]) - v["phi"]) < 0.25 * v["phi"] and abs(abs(v["offset_minus"]) - v["phi"]) < 0.25 * v["phi"]
+    assert v["f_measured"] > v["f1"]
+    assert 1.4 < v["n_slow_max"] < 1.6 and abs(v["n_slow_max"] - v["n_bottom"]) < 0.05
+    # every swing end rolls, for a few chatter periods
+    per_end = v["per_end"][1:]
+    assert min(per_end) > 0 and 2 < min(v["chatter_periods"]) and max(v["chatter_periods"]) < 5
+    # the alternation: longer/shorter than both neighbours every other swing end for stretches, on one side then the other
+    for ks in (v["longer"], v["shorter"]):
+        steps = [b - a for a, b in itertools.pairwise(ks)]
+        assert steps.count(2) >= 3, ks
+    sides = [v["side"][k] for k in v["longer"]]
+    assert len(set(sides)) == 2, "the longer rolls switch sides"
+    assert set(v["longer"]).isdisjoint(v["shorter"])
+    ends_moves = sum(abs(b - a) for a, b in zip(v["long_end"][1:], v["long_end"][2:]))
+    start_moves = sum(abs(b - a) for a, b in zip(v["long_start"][1:], v["long_start"][2:]))
+    assert ends_moves < 0.5 * start_moves, "the long roll's end hardly moves, its start does"
+    # exercise 2: the longer rolls start earlier; the break-away launches a chatter as large as the chatter
+    assert max(v["long_start"][k] for k in v["longer"]) < min(v["long_start"][k] for k in v["shorter"])
+    assert 0.5 < v["launch"] / (v["rms"] * math.sqrt(2)) < 2 and 100 < v["periods_per_half_swing"] < 300
+    # energy: closes to a fraction of a microjoule, and the remainder is the projection loss
+    assert abs(v["lost"] - v["work"]) < 1e-6 and v["residual"] < 1e-6 and abs(v["residual"] - v["projection"]) < 0.05e-6
+    # about a degree per half swing, almost linearly
+    loss = [a - b for a, b in zip(v["amplitudes"], v["amplitudes"][1:])]
+    assert 0.8 < v["mean_loss"] < 1.1 and max(loss) < 1.3 * min(loss)
+    # exercises 1 and 3
+    assert abs(v["eig_fast"] / v["f1"] - 1) < 0.005 and abs(v["eig_slow"] / (v["w0"] / (2 * math.pi)) - 1) < 0.005
+    assert v["predicted_loss"] < v["mean_loss"] and v["above_mg_share"] > 0.5
+
+
+def claim_verdicts() -> dict[str, str]:
+    """claim -> verdict from the committed report's claims table (reports/paper/report.md)."""
+    out = {}
+    for line in (ROOT / "reports" / "paper" / "report.md").read_text().splitlines():
+        cells = [c.strip() for c in line.replace("\\|", "/").strip().strip("|").split("|")]  # \| is a pipe inside a cell
+        if len(cells) == 5 and cells[3] in ("holds", "does not hold"):
+            out[cells[0]] = cells[3]
+    return out
+
+
+def test_four_friction_models_text(executed) -> None:
+    """Notebook 2: every statement of its text against its own outputs."""
+    nb, _ = executed(notebook("02"))
+    v, text = probed(nb), markdown(nb)
+    # the power law as EQUATIONS.md corrects it, the misprint noted
+    assert "\\eta\\, w\\, d\\,\\lvert\\dot q\\rvert" in text and "*The paper prints* $\\nu$" in text
+    # friction circle: r sin(arctan mu_k) below the paper's mu_k r by less than one per cent
+    assert 0 < v["rho_paper"] / v["rho_exact"] - 1 < 0.01
+    # costs: Coulomb takes many times the steps
+    others = [n for k, n in v["steps"].items() if k != "coulomb"]
+    assert v["steps"]["coulomb"] > 30 * max(others)
+    # agreement: friction circle to about a tenth of a degree; Dahl and viscous several degrees higher; power law highest
+    diff = {k: v["final"][k] - v["final"]["coulomb"] for k in v["final"]}
+    assert v["largest"]["friction-circle"] < 0.15
+    assert diff["dahl"] > 3 and diff["viscous"] > 3 and max(diff, key=diff.get) == "viscous-power"
+    # "essentially the same" by the report's criterion (2 % of Fig. 3's 90 deg): the friction circle only, and the
+    # committed report's claims table says what the notebook says it says
+    assert v["q2_difference"]["friction-circle"] < 1.8 < min(v["q2_difference"][k] for k in ("dahl", "viscous", "viscous-power"))
+    verdicts = claim_verdicts()
+    assert verdicts["dahl-same"] == verdicts["viscous-reproduces"] == verdicts["gross-motion-equal"] == "does not hold"
+    assert verdicts["friction-circle-damped"] == "holds"
+    # shapes: Coulomb's loss per half swing nearly constant, viscous's shrinks much more
+    ratio = {k: v["loss_first"][k] / v["loss_last"][k] for k in v["loss_first"]}
+    assert ratio["viscous"] > ratio["coulomb"] * 1.1 and ratio["coulomb"] < 1.3
+    # the power law brakes less than the linear law except very near the swing ends
+    assert v["X_max"] > 10 and v["ratio_min"] < 1 and v["ratio_median"] < 1 and v["slow_limit"] < 0.05 * v["q_max"]
+    # Coulomb's dip: a reaction within mu_s N, negative just after q2' = 0, mu_s N at the break-away; mu_k N sliding
+    assert abs(v["sliding_ratio"] - v["mu_k"]) < 1e-6
+    assert v["rolling_min"] < 0 and abs(v["fn_max"]) <= v["mu_s"] + 1e-9 and abs(v["fn_min"]) <= v["mu_s"] + 1e-9
+    assert abs(max(abs(v["fn_min"]), abs(v["fn_max"])) - v["mu_s"]) < 1e-3
+    assert v["dahl_min"] < 0 and v["dahl_negative_ms"] < 5
+    # the torques: tau_s below the quasi-static torque, which is below the effective one
+    assert v["tau_paper"] < v["quasi_static"] < v["effective"]
+    # the fits: tau_s on the effective torque, both paper values well below the fits
+    assert abs(v["tau_fit"] / v["effective"] - 1) < 0.05 and abs(v["c_fit"] / v["c_energy"] - 1) < 0.1
+    assert v["tau_fit"] > 1.2 * v["tau_paper"] and v["c_fit"] > 1.2 * v["c_paper"]
+    res = {k: max(abs(x) for x in r) for k, r in v["residual"].items()}
+    assert res["dahl fitted"] < 0.5 and v["fc_largest"] < res["dahl fitted"] < res["viscous fitted"]
+    viscous = v["residual"]["viscous fitted"]
+    assert viscous[len(viscous) // 2] < 0 < viscous[-1], "the viscous residual bows"
+    loss = v["loss_ref"]
+    assert sum(loss[:3]) / 3 > sum(loss[-3:]) / 3
+    # exercises
+    assert v["fc_loss"] > sum(loss) / len(loss) and v["fc_loss"] / (sum(loss) / len(loss)) - 1 < 0.02
+    assert min(v["fit_ratios"]) - 0.003 < v["factor"] < max(v["fit_ratios"]) + 0.003
+
+
+def test_clearance_text(executed) -> None:
+    """Notebook 4: every statement of its text against its own outputs (issue 16's three contradicted
+    statements among them: the period's exponent, why the estimate is off, the per-swing-end definition)."""
+    nb, _ = executed(notebook("04"))
+    v = probed(nb)
+    keys = list(v["mu"])
+    for k in keys:
+        # rolling grows with the clearance, as a power close to 1/2; tenfold from 1.002 to 1.2
+        med = v["per_end_median"][k]
+        assert all(b > a for a, b in itertools.pairwise(med)), med
+        assert 0.4 < v["slopes"][k] < 0.6 and 7 < med[-1] / med[0] < 13
+        # the estimate: right on average (within about ten per cent), single swing ends off by tens of per cent
+        assert all(0.88 < m < 1.15 for m in v["estimate_medians"][k]), v["estimate_medians"][k]
+        assert min(v["single"][k]) < 0.8 and max(v["single"][k]) > 1.25
+        # the chatter period grows as (R - r)^+1/2, like the rolling time: their ratio does not depend on R - r
+        assert 0.4 < v["period_slopes"][k] < 0.6 and all(0.4 < x < 0.6 for x in v["roll_slopes"][k])
+        assert max(v["periods"][k]) / min(v["periods"][k]) < 1.4
+    assert 2.5 < min(v["periods"]["paper"]) and max(v["periods"]["paper"]) < 4.5
+    assert max(v["periods"]["paper"]) / min(v["periods"]["paper"]) < 1.2
+    assert min(v["periods"]["more"]) > max(v["periods"]["paper"]), "more friction, more periods"
+    # the premises: rolling starts before q2' = 0 (tens of ms at the larger clearances) or after it; q1 runs
+    # back first; its net turn is below 2 phi_s; it starts inside the friction cone; D R / r from F/N
+    rolls = list(v["early"])
+    assert all(min(v["early"][r]) < 0 < max(v["early"][r]) for r in rolls)
+    assert max(v["early"][f"paper {v['clearances'][-1]}"]) > 0.02
+    for r in rolls:
+        k = r.split()[0]
+        before = [b for e, b in zip(v["early"][r], v["back"][r]) if e > 0]
+        assert sum(b > 0 for b in before) >= len(before) - 1, r  # one exception: a late roll of a nearly stopped swing
+        assert max(v["net"][r]) < 2 * v["phi_s"][k], r
+        inside = [x for x in v["ratio_start"][r] if abs(x) < v["mu"][k][0]]
+        assert len(inside) >= len(v["ratio_start"][r]) - 1, r
+        assert max(abs(x) for x in v["turn_error"][r]) < math.radians(2), r
+    errors = [abs(x) for r in rolls for x in v["refined_error"][r]]
+    assert sum(e < 0.05 for e in errors) >= len(errors) - 1
+    # rolling away from the swing ends: never with the paper's friction, hundreds with more
+    assert all(n == 0 for r, n in v["away"].items() if r.startswith("paper"))
+    assert all(n > 100 for r, n in v["away"].items() if r.startswith("more"))
+    assert max(v["final"]["more"]) < min(v["final"]["paper"])
+    # f1 with the measured load: within a few per cent, more so with more friction
+    dev = v["formula_deviation"]
+    assert max(abs(x) for x in dev["paper"]) < 0.03 and max(abs(x) for x in dev["more"]) < 0.06
+    assert min(abs(x) for x in dev["more"]) > max(abs(x) for x in dev["paper"])
+    assert 1.3 < v["load_paper"] < 1.6
+    # exercise 1: the square-root prediction is a few per cent long; exercise 3: the backward turn
+    assert 0 < v["mean_paper"] * math.sqrt(0.1 / 0.002) / v["mean_wide"] - 1 < 0.1
+    assert max(v["back_measured"]) / max(v["back_formula"]) - 1 < 0.15
+    # the table's mean is the report's quantity (metrics.motion_summary over 15 s)
+    assert "motion_summary" in markdown(nb)
