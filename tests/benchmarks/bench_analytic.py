@@ -1,4 +1,4 @@
-"""Speed of the analytic reference (issue: Coulomb 15 s at rtol 1e-10 <= 1 s; one-angle models <= 0.1 s).
+"""Speed of the analytic reference (targets: Coulomb 15 s at rtol 1e-10 <= 0.15 s; one-angle models <= 0.03 s each).
 
 Run:  python tests/benchmarks/bench_analytic.py [--skip-scipy]
 
@@ -18,7 +18,7 @@ import time
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from analytic.equations import coulomb, dahl, friction_circle, viscous
+from analytic.equations import coulomb, dahl
 from analytic.runners import coulomb as coulomb_run, one_angle
 from analytic.case import PAPER_SI, Case
 from analytic.runners.bookkeeping import library_versions
@@ -91,12 +91,12 @@ def main() -> None:
     print("|---|---|---|---|---|---|---|---|")
     wall, tr = best_of(lambda: coulomb_run.simulate(CASE, t_end=15.0, rtol=1e-10))
     s = tr.meta["solver"]
-    print(f"| coulomb | 15 s | rtol 1e-10, 0.1 ms sampling | {wall:.3f} s | <= 1 s | {s['n_steps']} | {s['n_rhs']} | {len(tr.meta['events'])} |")
+    print(f"| coulomb | 15 s | rtol 1e-10, 0.1 ms sampling | {wall:.3f} s | <= 0.15 s | {s['n_steps']} | {s['n_rhs']} | {len(tr.meta['events'])} |")
     for name, fn in [("dahl", one_angle.simulate_dahl), ("friction-circle", one_angle.simulate_friction_circle),
                      ("viscous", one_angle.simulate_viscous), ("viscous-power", one_angle.simulate_viscous_power)]:
         wall, tr = best_of(lambda: fn(CASE, t_end=15.0, rtol=1e-10))
         s = tr.meta["solver"]
-        print(f"| {name} | 15 s | rtol 1e-10, 0.1 ms sampling | {wall:.3f} s | <= 0.1 s | {s['n_steps']} | {s['n_rhs']} | {len(tr.meta['events'])} |")
+        print(f"| {name} | 15 s | rtol 1e-10, 0.1 ms sampling | {wall:.3f} s | <= 0.03 s | {s['n_steps']} | {s['n_rhs']} | {len(tr.meta['events'])} |")
     if not args.skip_scipy:
         t0 = time.perf_counter()
         y_end, n_ev, n_rhs = scipy_coulomb(CASE, 15.0, 1e-10)
