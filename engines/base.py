@@ -108,8 +108,11 @@ class Capabilities:
 
     static_and_kinetic_friction: bool
     exact_bore_geometry: bool
-    contact: str  # "rigid" (velocity-level impulses) or "penalty" (stiffness and damping)
+    contact: str  # "rigid" (velocity-level impulses), "penalty" (stiffness and damping) or "soft-constraint" (MuJoCo's, mostly a constraint)
     two_angles: bool = True  # reports q1 (contact angle)
+    #: friction proportional to the slip below a slip speed (a regularized law): a held load creeps, even one
+    #: that needs less than mu_s N, so two coefficients (static_and_kinetic_friction) do not make it hold
+    regularized_friction: bool = False
 
 
 def merge_settings(name: str, defaults: Mapping[str, Any], case: Case, overrides: Mapping[str, Any],

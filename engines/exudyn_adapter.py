@@ -27,8 +27,11 @@ Outputs: q1 = atan2(x_O', -y_O') (like q2, from the downward vertical), q1' = v_
 with a2 = (cos q1, sin q1), slip = v_O' . a2 + r q2' (the velocity of the journal's material point
 at C, Eq. 5), N = -F . a1 with F the contact force on the journal and a1 = (sin q1, -cos q1).
 ``phase`` is ``rolling`` where |slip| < v_reg: there the regularized friction mu N |slip| / v_reg
-stays below its sliding value mu N, i.e. the contact holds the tangential force the motion needs;
-with the default v_reg = eps_roll this is the reference's rolling test (Eq. 5, eps1).
+stays below its sliding value mu N, i.e. the contact holds the tangential force the motion needs.
+v_reg is a regularization width, not the reference's eps1 (Eq. 5, a detection band inside which
+the exact model holds up to mu_s N with zero slip): inside v_reg a held load needing |F| < mu N
+has to creep at (|F| / (mu N)) v_reg, so the default v_reg is derived from how far a held load
+may creep (``friction_zone`` in `_ExudynEngine.default_settings`), 0.01 eps_roll.
 
 Two engines:
 
@@ -37,9 +40,15 @@ Two engines:
   (tests/benchmarks/README.md): after every step a Python post-step function sets the native
   contact's ``dynamicFriction`` to mu_s if the step ended with |v_t| < v_reg (read from the
   contact's own data node), else to mu_k (``friction_model = "switch"``, the default; |F|/N
-  reaches mu_s while sticking, mu_k while sliding).  ``friction_model = "bristle"`` is its check:
-  a stick spring on the integrated slip (see `_bristle`), in a Python user function; 7x slower.
-  Exudyn calls the post-step function once per accepted step and at t = 0, as its sensors record.
+  reaches mu_s while sticking, mu_k while sliding).  The switch is no stiction: it only makes the
+  regularized law steeper below v_reg (F = mu_s N v / v_reg), so a load within mu_s N still
+  creeps, at (|F| / (mu_s N)) v_reg (`regularized_friction` in its capabilities).  Exudyn's
+  rigid-body contacts (SphereSphere, SphereTorus, SphereTriangle, CurveCircles) have only
+  ``dynamicFriction`` and ``frictionProportionalZone``.  ``friction_model = "bristle"`` holds a
+  load: a stick spring on the integrated slip (see `_bristle`), in a Python user function; about
+  8x slower (paper case, 15 s: 21 s against 2.7 s), and not the default because it does not pass
+  the paper case (`ExudynStiction.default_settings`).  Exudyn calls the post-step function once per accepted step and at t = 0,
+  as its sensors record.
 """
 
 from __future__ import annotations
@@ -87,12 +96,16 @@ def _legacy_names() -> bool:
     return "mass" not in vars(_exudyn()[1].ObjectRigidBody2D())
 
 
-def _initial_normal_force(case: Case, mu: float) -> tuple[float, float]:
-    """(N, slip) of the rigid contact at the initial state, from Newton-Euler for B (not the paper's Eq. 4).
+def _initial_normal_force(case: Case, mu_s: float, mu_k: float) -> tuple[float, float, bool, float]:
+    """(N, slip, stuck, F) of the rigid contact at the initial state, from Newton-Euler for B (not the paper's Eq. 4).
 
     Unknowns a_B* (2), q2'' and N: m a_B* = -N a1 + F a2 + m g, J q2'' = (B*C x (-N a1 + F a2)).z,
-    and O' stays on the circle |OO'| = R - r.  F = -mu N sign(slip); at zero slip the sign is that
-    of the slip acceleration without friction (the friction opposes the impending slip, Eq. 9).
+    and O' stays on the circle |OO'| = R - r.  At zero slip the contact starts stuck if the friction
+    that rolling needs (F a fifth unknown, the slip acceleration (a_O' . a2 + r q2'') zero, Eq. 8) is
+    at most mu_s N, as the exact model starts (static-hold: N = m g cos q1 = 44.05 N); otherwise it
+    slides, F = -mu_k N sign(slip), the sign at zero slip that of the slip acceleration without
+    friction (the friction opposes the impending slip, Eq. 9).  F is the friction force on the journal
+    along a2.
     """
     q1, q2, q1d, q2d = case.q1_initial, case.q2_initial, case.q1dot_initial, case.q2dot_initial
     r, c = case.journal_radius, case.clearance
@@ -102,23 +115,52 @@ def _initial_normal_force(case: Case, mu: float) -> tuple[float, float]:
     perp = np.array([-arm[1], arm[0]])  # z x arm
     lever = arm + r * a1  # B* -> C
     slip = c * q1d + r * q2d
+    dynamics = np.array([
+        [case.mass, 0.0, 0.0],
+        [0.0, case.mass, 0.0],
+        [0.0, 0.0, case.centroidal_inertia],
+    ])
+    load = np.array([0.0, -case.weight, 0.0])
+
+    def per_unit(f: np.ndarray) -> np.ndarray:
+        """The generalized force of the contact force f on the journal (per unit of its magnitude)."""
+        return np.array([f[0], f[1], lever[0] * f[1] - lever[1] * f[0]])
+
+    normal_row = [a1[0], a1[1], perp @ a1]
+    normal_rhs = q2d**2 * (arm @ a1) - c * q1d**2
 
     def solve(friction: float) -> np.ndarray:
-        f = -a1 + friction * a2  # contact force on the journal per unit N
-        A = np.array([
-            [case.mass, 0.0, 0.0, -f[0]],
-            [0.0, case.mass, 0.0, -f[1]],
-            [0.0, 0.0, case.centroidal_inertia, -(lever[0] * f[1] - lever[1] * f[0])],
-            [a1[0], a1[1], perp @ a1, 0.0],
-        ])
-        return np.linalg.solve(A, [0.0, -case.weight, 0.0, q2d**2 * (arm @ a1) - c * q1d**2])
+        A = np.zeros((4, 4))
+        A[:3, :3], A[:3, 3], A[3, :3] = dynamics, -per_unit(-a1 + friction * a2), normal_row
+        return np.linalg.solve(A, [*load, normal_rhs])
 
     if slip == 0.0:
+        A = np.zeros((5, 5))  # rolling: unknowns a_B* (2), q2'', N, F
+        A[:3, :3], A[:3, 3], A[:3, 4] = dynamics, -per_unit(-a1), -per_unit(a2)
+        A[3, :3] = normal_row
+        A[4, :3] = [a2[0], a2[1], perp @ a2 + r]  # slip acceleration zero
+        x = np.linalg.solve(A, [*load, normal_rhs, q2d**2 * (arm @ a2)])
+        if abs(x[4]) <= mu_s * x[3]:
+            return float(x[3]), slip, True, float(x[4])
         x = solve(0.0)
         direction = np.sign((x[:2] + x[2] * perp - q2d**2 * arm) @ a2 + r * x[2])
     else:
         direction = np.sign(slip)
-    return float(solve(-mu * direction)[3]), slip
+    n = float(solve(-mu_k * direction)[3])
+    return n, slip, False, -mu_k * n * float(direction)
+
+
+#: What a held load may creep (`_friction_zone`): the swing-end requirement on a held angle (0.1 deg)
+#: over the longest hold the suite asks for (long-run: at rest from 41 s to its end at 60 s).
+_HOLD_DRIFT, _HOLD_TIME = math.radians(0.1), 19.0
+
+
+def _friction_zone(case: Case) -> float:
+    """The regularization width v_reg whose creep keeps a held load within _HOLD_DRIFT over _HOLD_TIME:
+    q2 drifts at about v_reg / r (`_ExudynEngine.default_settings`), so v_reg <= dA r / T, rounded down
+    to a power of ten times eps_roll (0.01 eps_roll = 1.27e-6 m/s in the paper case)."""
+    bound = _HOLD_DRIFT * case.journal_radius / _HOLD_TIME
+    return case.eps_roll * 10.0 ** math.floor(math.log10(bound / case.eps_roll) + 1e-9)
 
 
 def _peak_load(case: Case) -> float:
@@ -162,16 +204,35 @@ class _ExudynEngine:
           not exactly the engine's) rings least; 0.3 to 2 give the same verdicts, at 0.1 the
           contact is lost in it, and undamped (0, Exudyn's default) the normal vibration rings on
           (N above 4 f1: 0.8-1.0 N RMS over the reference's in 15 s);
-        * ``friction_zone`` v_reg = eps_roll, the paper's eps1 (Eq. 5), the slip speed that counts
-          as zero; it is also the rolling threshold of ``phase``, and a rolling contact creeps at
-          about 0.64 v_reg (3 eps_roll and more fail the creep metric);
+        * ``friction_zone`` v_reg (`_friction_zone`): a regularization width, not the paper's eps1
+          (eps1 is the reference's detection band for rolling, inside which the exact model holds up
+          to mu_s N with zero slip).  Below v_reg friction is mu N v / v_reg, so a load that needs
+          |F| < mu N is held only by creeping at (|F| / (mu N)) v_reg <= v_reg.  A held pendulum
+          creeps quasi-statically along its equilibria (r sin q1 = L sin q2), slip = (R - r) q1' +
+          r q2' = (R - r + r^2 / L) q1' and q2' = (r / L) q1', so q2 drifts at
+          slip / (r + (R - r) L / r) ~ v_reg / r.  The project's tolerance on a held angle is the
+          swing-end requirement dA = 0.1 deg; the longest hold the suite asks for is long-run's,
+          19 s (rest from 41 s to 60 s).  So v_reg <= dA r / 19 s = 0.018 eps_roll = 2.3e-6 m/s,
+          rounded down to a power of ten times eps_roll: 0.01 eps_roll = 1.27e-6 m/s (drift at most
+          0.054 deg in 19 s).  It is also the smallest decade that converges at the default step:
+          at 0.001 eps_roll Newton fails within 7 ms of the paper case.  Measured (static-hold, 5 s,
+          against the aligned reference): exudyn passes every metric (final angle error -0.011 deg,
+          q2_max_error 0.012 deg), where at v_reg = eps_roll it failed 13 (final angle -0.33 deg, the
+          journal creeping to the bottom); on the paper case (15 s) every metric still passes, the
+          rolling creep (median) 8.7e-7 m/s against 8.4e-5 m/s, at the same cost (best of 3:
+          exudyn 1.87 s against 1.78 s, 2 % more steps).  It is also the rolling threshold of
+          ``phase`` (where the regularized friction is below mu N, the contact holds the force the
+          motion needs);
         * ``dt``: the sliding journal's contact angle oscillates at
           f1 = sqrt(g / ((R - r) (1 - m L^2 / (m L^2 + J)))) / (2 pi) (q1 as a pendulum of length
           R - r with q2 free; 236 Hz for the paper case); dt is the largest 1e-4 s / n not above
-          1 / (40 f1), 1e-4 s for the paper case.  The sensors record per step and must sample at
-          10 kHz or faster (the q1 oscillation aliases otherwise): 1e-4 s is the fastest that
-          does; it keeps f1 within 0.3 % of the reference's (5e-5 s: 0.1 % for twice the cost,
-          4e-4 s: 3.3 %, outside the tolerance);
+          1 / (40 f1), 1e-4 s for the paper case.  What limits the step is generalized-alpha's
+          period error, not the sampling (the sensors record every step; a 236 Hz signal does not
+          alias at 2.5 kHz or more): at omega1 dt its frequency error is about -(omega1 dt)^2 / 12,
+          -0.18 / -0.73 / -2.8 % at 1e-4 / 2e-4 / 4e-4 s (spectral radius 0.9, from its
+          amplification matrix), measured on q1's sliding frequency -0.23 / -0.87 / -3.26 % (the
+          rest, ~-0.04 %, is the contact compliance above): 1e-4 s keeps f1 within 0.3 % of the
+          reference's (5e-5 s: 0.09 % for twice the cost, 4e-4 s: outside the 2 % tolerance);
         * ``spectral_radius`` of generalized-alpha: 0.9, Exudyn's default (light numerical damping;
           0.5 to 1.0 move no verdict);
         * ``discontinuous_ignore_max_iterations`` (Exudyn's timeIntegration.discontinuous.
@@ -191,7 +252,7 @@ class _ExudynEngine:
             "dt": _DT_UNIT / math.ceil(_DT_UNIT * _STEPS_PER_PERIOD * f1 - 1e-9),
             "contact_stiffness": 1000.0 * _peak_load(case) / c,
             "damping_ratio": 1.0,
-            "friction_zone": case.eps_roll,
+            "friction_zone": _friction_zone(case),
             "spectral_radius": 0.9,
             "discontinuous_ignore_max_iterations": False,
         }
@@ -232,7 +293,7 @@ class _ExudynEngine:
         """The case as Exudyn sees it: every case -> engine conversion is written here, once."""
         s = resolve_settings(self, case) if settings is None else settings
         mu_s, mu_k = self._friction_coefficients(case)
-        n0, slip0 = _initial_normal_force(case, mu_k)
+        n0, slip0, stuck0, f0 = _initial_normal_force(case, mu_s, mu_k)
         k, zone = float(s["contact_stiffness"]), float(s["friction_zone"])
         return {
             "mass": case.mass,  # ObjectRigidBody2D.mass = weight / g, kg
@@ -243,13 +304,15 @@ class _ExudynEngine:
             "sphere1_radius": case.bearing_radius,  # spheresRadii[1] (isHollowSphere1=True), m
             "mu_static": mu_s,
             "mu_kinetic": mu_k,
-            "dynamicFriction": mu_s if abs(slip0) < zone else mu_k,  # at t = 0
+            "dynamicFriction": mu_s if stuck0 or 0.0 < abs(slip0) < zone else mu_k,  # at t = 0 (the switch's rule)
             "contactStiffness": k,
             "contactDamping": float(s["damping_ratio"]) * 2.0 * math.sqrt(k * case.mass),
             "frictionProportionalZone": zone,
             "initial_normal_force": n0,
             "initial_penetration": n0 / k,  # pre-load: O' starts at R - r + N0 / k from O
             "initial_slip": slip0,
+            "initial_stuck": float(stuck0),
+            "initial_friction": f0,  # N, along a2 (the bristle's initial deflection carries it where stuck)  # 1: the start solved rolling (the friction it needs within mu_s N)
             "static_penetration_over_clearance": case.weight / k / case.clearance,
             "dt": float(s["dt"]),
         }
@@ -431,7 +494,8 @@ class ExudynHollowSphere(_ExudynEngine):
 
     name = "exudyn"
     description = "Exudyn 2D rigid body in ObjectContactSphereSphere (hollow), penalty normal force, regularized Coulomb friction, mu_k only"
-    capabilities = Capabilities(static_and_kinetic_friction=False, exact_bore_geometry=True, contact="penalty")
+    capabilities = Capabilities(static_and_kinetic_friction=False, exact_bore_geometry=True, contact="penalty",
+                                regularized_friction=True)
 
     def aligned_case(self, case: Case) -> Case:
         """One friction coefficient: the reference runs with mu_s = mu_k too."""
@@ -451,12 +515,23 @@ class ExudynStiction(_ExudynEngine):
 
     name = "exudyn-stiction"
     description = "Exudyn 2D rigid body in ObjectContactSphereSphere (hollow), dynamicFriction set to mu_s or mu_k after every step by the slip state"
-    capabilities = Capabilities(static_and_kinetic_friction=True, exact_bore_geometry=True, contact="penalty")
+    #: two coefficients, but the switch's friction is still the regularized law (it creeps); the bristle holds
+    capabilities = Capabilities(static_and_kinetic_friction=True, exact_bore_geometry=True, contact="penalty",
+                                regularized_friction=True)
+
+    def run_capabilities(self, settings: Mapping[str, Any]) -> Capabilities:
+        """With ``friction_model = "bristle"`` the friction is a stick spring, not regularized: it holds a load."""
+        return replace(self.capabilities, regularized_friction=settings["friction_model"] != "bristle")
 
     def default_settings(self, case: Case) -> dict[str, Any]:
         """The native contact's settings (`_ExudynEngine.default_settings`), plus:
 
-        * ``friction_model``: ``"switch"`` (default) or ``"bristle"`` (the check);
+        * ``friction_model``: ``"switch"`` (default) or ``"bristle"``.  The bristle is the one that
+          holds a load (static-hold, 5 s: every metric passes, q2 moves 3e-14 deg, N constant at the
+          held 44.05 N; the switch fails 3 metrics, q2 creeping 0.06 deg), but on the paper case it
+          fails q1_rms_difference (2.320 deg against 2.317) at 8x the cost (21 s for 15 s), where
+          the switch passes every metric; so the switch stays the default and the capabilities say
+          its friction is regularized (`run_capabilities`);
         * ``bristle_stiffness`` k_t = 100 m g / (R - r): the stick deflection mu_s N / k_t is
           0.15 N / (100 m g) of the clearance, 0.2 % at the peak load.  Not the contact's
           stiffness: the check's spring, a Python user function, rings at the stiff contact's
@@ -493,7 +568,9 @@ class ExudynStiction(_ExudynEngine):
             ]
         return super().alignment_notes(case) + [
             "mu_s / mu_k switch: dynamicFriction is set after each step from that step's slip, so mu_s acts from one "
-            "step after |slip| falls below friction_zone and mu_k from one step after it rises above"
+            "step after |slip| falls below friction_zone and mu_k from one step after it rises above; it only steepens "
+            "the regularized law (F = mu_s N slip / friction_zone below friction_zone), so a load that needs less than "
+            "mu_s N still creeps, at (|F| / (mu_s N)) friction_zone (friction_model = bristle holds it)"
         ]
 
     def _friction_law(self, mbs: Any, ids: dict[str, Any], case: Case, p: Mapping[str, float], settings: Mapping[str, Any]) -> tuple[AfterStep | None, Record | None]:
@@ -523,7 +600,11 @@ def _bristle(mbs: Any, ids: dict[str, Any], case: Case, p: Mapping[str, float]) 
     """
     c, r = case.clearance, case.journal_radius
     k, d, k_t, d_t = p["contactStiffness"], p["contactDamping"], p["bristle_stiffness"], p["bristle_damping"]
-    state = {"stick": True, "anchor": c * case.q1_initial + r * case.q2_initial, "sigma": 0.0}
+    # a stuck start (`_initial_normal_force`): the spring already carries the friction the start needs,
+    # F0 = -k_t (s0 - anchor); at zero deflection the journal would first slide until it does (static-hold:
+    # N 40.5-46.6 N over the first 5 ms)
+    s0 = c * case.q1_initial + r * case.q2_initial
+    state = {"stick": True, "anchor": s0 + (p["initial_friction"] / k_t if p["initial_stuck"] else 0.0), "sigma": 0.0}
     record: Record = {"stick": [], "friction": []}  # one per sensor row: Exudyn calls the post-step function at t = 0 too
 
     def kinematics(px: float, py: float, vx: float, vy: float, theta: float, omega: float) -> tuple[float, ...]:

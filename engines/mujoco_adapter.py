@@ -266,7 +266,9 @@ class _MujocoJournal(StepEngine):
           ``solver`` Newton, ``tolerance`` 1e-10 (Modeling chapter, "Solver settings": aggressive
           tolerances for accurate friction), MuJoCo's 100 ``iterations`` and 50 ``ls_iterations``
           (Newton takes 1-3 here; 1 iteration or 5 line-search iterations fail metrics);
-          ``noslip_iterations`` 0 (the friction rows are already hard; 1-10 change nothing),
+          ``noslip_iterations`` 0 (the friction rows are already hard, the creep ~R_t f_t / b tiny:
+          1.3e-8 m/s in the paper case; NoSlip, meant to remove slip, changes no metric at 1-10
+          iterations and leaves static-hold's 1.6e-8 m/s creep as it is, study),
           ``noslip_tolerance`` MuJoCo's 1e-6; ``bore_lead`` 0 (the bore placed at the current
           direction, where the step's collision is computed; a lead of half a step or more tilts
           the normal by lead q1' dt, a tangential force that damps the chatter away).
@@ -376,9 +378,13 @@ class _MujocoJournal(StepEngine):
     def alignment_notes(self, case: Case, **overrides: Any) -> list[str]:
         s = resolve_settings(self, case, overrides)
         notes = [
-            "MuJoCo's soft contact (no rigid contact, no true stick): the normal force is a stiff spring-damper on "
-            "the penetration (solref, solimp); friction is regularized, so a stuck contact creeps (about R_t f_t / b, "
-            "scaling as 1/impratio) and friction saturates only above a slip of ~mu N A_tt dt; eps_roll, eps_slip and "
+            "MuJoCo's soft contact (no rigid contact): the normal force is "
+            + ("a stiff spring-damper on the penetration (the small impedance solimp_dmax makes it penalty-like)"
+               if self.run_capabilities(s).contact == "penalty" else "a soft constraint (solref, solimp)")
+            + "; friction regularized as configured: a stuck contact creeps (about R_t f_t / b, scaling as "
+            "1/impratio; 1.6e-8 m/s in static-hold at impratio 1e7, a held load; MuJoCo's NoSlip post-solver, "
+            "noslip_iterations, is meant to remove slip, and 1-10 iterations leave this creep unchanged here)"
+            ", and friction saturates only above a slip of ~mu N A_tt dt; eps_roll, eps_slip and "
             "the transition phase have no counterpart; samples are rolling (the last step's friction strictly inside "
             "its bound, the adapter's force test; mjData.efc_state is not used) or sliding",
             "the concave bore is emulated: MuJoCo collides convex geoms only, so the journal (a sphere) touches a "
@@ -399,6 +405,17 @@ class _MujocoJournal(StepEngine):
             notes.append("MuJoCo's stock constraint diagonal, frozen at qpos0 (the pendulum hanging from O): 1/9 of the "
                          "true A_nn at 45 deg")
         return notes + self._friction_notes(case, s)
+
+    def run_capabilities(self, settings: Mapping[str, Any]) -> Capabilities:
+        """What these settings make of MuJoCo's soft contact: ``contact`` "penalty" where the normal's
+        impedance d (solimp_dmin, solimp_dmax) is at most 0.5, i.e. its regularizer R_n = (1 - d)/d A_nn
+        is at least A_nn and the normal row acts as a spring-damper on the penetration (the expert's
+        d = 1e-3: R_n = 1000 A_nn), else "soft-constraint" (MuJoCo's stock d ~ 0.9: R_n = 0.11 A_nn,
+        mostly a constraint).  ``regularized_friction`` stays true: MuJoCo's friction rows are soft
+        constraints, and the NoSlip post-solver, which its docs say prevents slip, leaves the creep
+        unchanged here (static-hold, mujoco-stiction: 1.60e-8 m/s at 0 and at 3 iterations; study)."""
+        penalty = max(settings["solimp_dmin"], settings["solimp_dmax"]) <= 0.5
+        return dataclasses.replace(self.capabilities, contact="penalty" if penalty else "soft-constraint")
 
     def _friction_notes(self, case: Case, s: Mapping[str, Any]) -> list[str]:
         if case.mu_static == case.mu_kinetic:
@@ -716,7 +733,9 @@ class MujocoNative(_MujocoJournal):
     name = "mujoco"
     description = ("MuJoCo, sphere on a mocap plane turned to the bore's tangent every step, native elliptic contact "
                    "friction (penalty-like normal, hard friction rows), mu_k only")
-    capabilities = Capabilities(static_and_kinetic_friction=False, exact_bore_geometry=True, contact="penalty")
+    #: the expert settings' (`run_capabilities` derives them from the settings in force)
+    capabilities = Capabilities(static_and_kinetic_friction=False, exact_bore_geometry=True, contact="penalty",
+                                regularized_friction=True)
 
 
 class MujocoStiction(_MujocoJournal):
@@ -725,7 +744,9 @@ class MujocoStiction(_MujocoJournal):
     name = "mujoco-stiction"
     description = ("MuJoCo, sphere on a mocap plane turned to the bore's tangent every step, native elliptic contact "
                    "friction with its coefficient set to mu_s after a stuck step and mu_k after a sliding one")
-    capabilities = Capabilities(static_and_kinetic_friction=True, exact_bore_geometry=True, contact="penalty")
+    #: the expert settings' (`run_capabilities` derives them from the settings in force)
+    capabilities = Capabilities(static_and_kinetic_friction=True, exact_bore_geometry=True, contact="penalty",
+                                regularized_friction=True)
     setting_units = {**_MujocoJournal.setting_units, "tendon_solimpfriction_dmin": "", "tendon_solreffriction_timeconst": "s"}
 
     def _model_defaults(self, case: Case, dt: float) -> dict[str, Any]:

@@ -3,13 +3,18 @@
 (One module for both pymunk engines, and so a long one: they share the world, the stepping and the
 read-out, written once; each adds its bore.)
 
-Two ways to build the bore:
+Two ways to build the bore, three engines:
 
 * `PymunkRing` (``pymunk-ring``): what most users would build, the bore as a ring of
   static segments (a polygon circumscribing the bore);
 * `PymunkTangent` (``pymunk-tangent``): one segment on a kinematic body, turned before
   every step to be the bore's tangent at the predicted contact point: exact geometry and
-  one warm-started contact.
+  one warm-started contact; Chipmunk's one friction coefficient (mu_k);
+* `PymunkStiction` (``pymunk-stiction``): the tangent construction with mu_s while stuck and
+  mu_k while sliding (the journal's friction switched before every step, like mujoco-stiction
+  and exudyn-stiction).  Chipmunk's contact is rigid at the velocity level: it clamps the
+  accumulated friction impulse to mu N dt, so a stuck contact holds exactly (no creep) up to
+  mu_s N.
 
 The mapping of the case onto pymunk, written down once:
 
@@ -17,7 +22,10 @@ The mapping of the case onto pymunk, written down once:
   hidden absolute tolerance in the circle-segment contact, so no scaling is needed.  Its
   contact settings (elasticity, collision_slop, collision_bias) are set for a 0.002 in
   clearance and the step (`_JournalInBore.default_settings`); ``preset = "stock"`` runs
-  Chipmunk's own defaults instead (`_JournalInBore.presets`).
+  Chipmunk's own defaults instead, in SI metres (`_JournalInBore.presets`): their one length,
+  collision_slop 0.1, is a pixel-scale value (Chipmunk's docs: as large as possible without
+  visible overlap), 0.1 m here = 1970 clearances, so what the stock preset shows is a unit-scale
+  effect, not Chipmunk's contact.
 * Axes: O, the bearing centre, is the origin; pymunk's y points up and gravity is
   (0, -g).  A direction (x, y) has the angle atan2(x, -y) from the downward vertical,
   counter-clockwise positive: q1 is that of the journal centre O'.  The journal body's
@@ -125,7 +133,7 @@ class _JournalInBore(StepEngine):
         * ``iterations``: Chipmunk's 10; at 3 the elastic contact loses rolling starts, 10 to 300
           give the same results.
         * ``collision_slop``: the overlap Chipmunk leaves alone, 1e-3 of the clearance (its
-          default, 0.1 m here, is 2000 clearances).  A resting overlap keeps the contact found
+          default, 0.1 m here, is 1970 clearances: a pixel-scale value).  A resting overlap keeps the contact found
           every step: at elasticity ~1 a slop of 1e-4 clearance or less makes the journal bounce,
           so 1e-3 has a margin of 10; 1e-2 lowers the chatter frequency by 0.4 %.
         * ``collision_bias_time`` tau (s): the overlap beyond the slop decays as exp(-t / tau)
@@ -163,8 +171,13 @@ class _JournalInBore(StepEngine):
     def presets(self, case: Case) -> dict[str, dict[str, Any]]:
         """``expert`` (the defaults) and ``stock``: what a user who does not tune Chipmunk runs, its
         own defaults (`_STOCK`: elasticity 0, 10 iterations, collision_slop 0.1, collision_bias
-        (1 - 0.1)^60), with the adapter's step (Chipmunk has none) and read-out.  In the paper
-        case the stock slop, 2000 clearances, lets the journal sink through the bore (0.39 s)."""
+        (1 - 0.1)^60), with the adapter's step (Chipmunk has none) and read-out, in SI metres.
+        Chipmunk's one default with a length, collision_slop 0.1, is pixel scale (its docs: as large
+        as possible without visible overlap): 0.1 m is 1970 clearances, and in the paper case the
+        journal sinks through the bore (0.39 s), a unit-scale effect.  With only the slop scaled to
+        the expert's 1e-3 clearance (study row ``collision_slop (preset=stock)``) pymunk-tangent
+        runs and fails 2 metrics (q1_sliding_frequency_error, q1_fast_amplitude_error: elasticity 0,
+        see ``elasticity``); the ring still sinks through the bore."""
         return {"expert": {}, "stock": dict(_STOCK)}
 
     def derived_settings(self, case: Case, settings: Mapping[str, Any]) -> dict[str, Any]:
@@ -353,8 +366,8 @@ class _JournalInBore(StepEngine):
         if lost.size:
             i = lost[0]
             where = "through the bore" if depth[i] > 0 else "into the clearance"
-            cause = (f"collision_slop {self._slop:g} m is {self._slop / c:.3g} clearances" if self._slop > 0.1 * c
-                     else f"step {dt:g} s too large?")
+            cause = (f"collision_slop {self._slop:g} m is {self._slop / c:.3g} clearances (Chipmunk's default 0.1 is "
+                     "pixel scale: a unit-scale effect)" if self._slop > 0.1 * c else f"step {dt:g} s too large?")
             raise SimulationError(
                 f"{self.name}: the journal left its contact ({where}, |OO'| = {rho[i] / c:.3g} clearances) "
                 f"at t = {t[i]:.6g} s; {cause}"
@@ -453,12 +466,12 @@ class PymunkTangent(_JournalInBore):
     arc O' makes about B* add a radial part): the segment is turned to that direction,
     which makes the contact the circular bore's.
 
-    Option ``static_kinetic_switch`` (default false; `capabilities` describe the
-    default): set the journal's friction before every step to mu_static if the contact
-    stuck at the end of the previous step (|slip| < ``stick_speed``), else mu_kinetic.
-    Then the case needs no simplification; the difference to the paper's transition
-    (Eq. 9, mu_k from the instant of break-away) is the one step at mu_static it takes
-    the slip to pass ``stick_speed``.
+    Option ``static_kinetic_switch`` (default false here, Chipmunk's one coefficient as it is;
+    `capabilities` describe the default; on by default in `PymunkStiction`, ``pymunk-stiction``):
+    set the journal's friction before every step to mu_static if the contact stuck at the end
+    of the previous step (|slip| < ``stick_speed``), else mu_kinetic.  Then the case needs no
+    simplification; the difference to the paper's transition (Eq. 9, mu_k from the instant of
+    break-away) is the one step at mu_static it takes the slip to pass ``stick_speed``.
     """
 
     name = "pymunk-tangent"
@@ -525,3 +538,26 @@ class PymunkTangent(_JournalInBore):
             mu = self._case.mu_static if stuck else self._case.mu_kinetic
             if mu != self._mu:
                 self._journal.friction = self._mu = mu
+
+
+class PymunkStiction(PymunkTangent):
+    """`PymunkTangent` with the static/kinetic switch on: mu_s while stuck, mu_k while sliding.
+
+    Chipmunk's contact is rigid at the velocity level: each step it solves for the impulse that
+    makes the contact's relative velocity zero and clamps the accumulated friction impulse to
+    mu N dt.  With mu = mu_s after a stuck step, a load that needs |F| <= mu_s N is held exactly
+    (static-hold: q2 drift 1.6e-8 deg, creep 6e-17 m/s, every metric passes against the reference
+    on the case itself, tests/engines/test_pymunk.py); on breaking away the first sliding step is
+    still at mu_s, mu_k from the next (the switch reads the slip of the step before, as
+    mujoco-stiction and exudyn-stiction do).  Every other setting is pymunk-tangent's.
+    """
+
+    name = "pymunk-stiction"
+    description = ("pymunk/Chipmunk2D, rigid circle on one kinematic segment turned to the bore's tangent every step, "
+                   "friction mu_s after a stuck step and mu_k after a sliding one")
+    capabilities = Capabilities(static_and_kinetic_friction=True, exact_bore_geometry=True, contact="rigid")
+
+    def default_settings(self, case: Case) -> dict[str, Any]:
+        """pymunk-tangent's settings (`PymunkTangent.default_settings`) with ``static_kinetic_switch``
+        true (false gives pymunk-tangent's one-coefficient contact)."""
+        return {**super().default_settings(case), "static_kinetic_switch": True}
