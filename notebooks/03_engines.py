@@ -14,209 +14,467 @@
 # %% [markdown]
 # # 3. What an engine does with it
 #
-# A general-purpose multibody engine knows nothing of the paper's three regimes.  It has a
-# **contact** and a **friction law**, and it steps forward in time.  The project builds the
-# journal-in-bearing contact in two engines, through their public APIs only:
+# A general-purpose multibody engine knows nothing of the three regimes of Banerjee and Kane's
+# journal-bearing model (A. K. Banerjee and T. R. Kane, *Modeling and Simulation of Rotor Bearing
+# Friction*, Journal of Guidance, Control, and Dynamics 17(5), 1994).  It has a **contact** and a
+# **friction law**, and it steps forward in time.  The project builds the journal-in-bearing
+# contact in three engines (Exudyn, pymunk and MuJoCo), through their public APIs only, and holds
+# each to the exact reference of [notebook 1](01_journal_bearing_pendulum.py).
 #
-# | name | engine | contact | friction |
-# |---|---|---|---|
-# | `exudyn` | Exudyn, `ObjectContactSphereSphere` (hollow sphere) | penalty: stiffness k and damping on the penetration | one coefficient (mu_k), regularized below the slip speed eps1 |
-# | `exudyn-stiction` | the same | the same | mu_s while the contact sticks, mu_k while it slides (switched after every step) |
-# | `pymunk-ring` | pymunk (Chipmunk2D), bore as a ring of static segments (71 by default: the fewest whose sagitta is half the clearance) | rigid, velocity-level impulses | one coefficient |
-# | `pymunk-tangent` | pymunk, one segment turned to the bore's tangent every step | rigid | one coefficient (option: switch mu_s / mu_k) |
+# **Learning goals.**  After this notebook you can
 #
-# This notebook runs them against the exact reference, changes the step size and the contact
-# stiffness, draws a work-precision plot and looks at what a **single friction coefficient**
-# changes.  Engine runs are kept short (2.5 s of simulated time, three swing ends) so that the
-# notebook stays quick; if an engine's package is missing, its cells say so and carry on.
+# 1. say why a one-coefficient engine is compared with an *aligned* reference (mu_s = mu_k), and
+#    what a static/kinetic switch gives back;
+# 2. tell a penalty contact (Exudyn, MuJoCo's soft constraint) from a rigid, velocity-level one
+#    (pymunk) by what they do to the contact-angle chatter, half swing by half swing;
+# 3. read a work-precision plot, and say why the swing amplitudes alone make every engine look fine;
+# 4. recognise two ways a contact model fails that the pendulum's motion hides: a polygonal bore
+#    (pymunk-ring) and a bouncing soft contact (MuJoCo with its stock settings).
+#
+# The series: [1. the model](01_journal_bearing_pendulum.py), [2. four friction
+# models](02_four_friction_models.py), this notebook, [4. clearance matters](04_clearance_matters.py).
+# The project's committed report, [`reports/paper/report.md`](../reports/paper/report.md), runs the
+# same engines over 15 s with the same metrics (`comparisons.metrics`) and gives each a verdict under
+# its discrepancy table.  Here the runs are 2.5 s (three swing ends), so that the notebook stays
+# quick; the numbers are computed below and the text that quotes them is printed by the code, so it
+# follows the engines' current defaults.  An engine whose package is not installed is skipped, and
+# each figure says so instead of coming out blank.
 
 # %%
 import math
 
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.lines import Line2D
+from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
 
-from comparisons import load_case, simulate
+from comparisons import load_case, metrics, simulate
 from comparisons import plotting
-
-try:  # the project's discrepancy metrics, when installed
-    from comparisons import metrics
-except ImportError:
-    metrics = None
+from comparisons.run import registry
 
 # %matplotlib inline
 
+try:
+    from IPython import get_ipython
+    from IPython.display import Markdown, display
+except ImportError:  # run as a plain script
+    get_ipython = None
+
+
+def say(text):
+    """Text computed from the outputs: Markdown in a notebook, plain text in a script."""
+    if get_ipython is not None and get_ipython() is not None:
+        display(Markdown(text))
+    else:
+        print(text)
+
+
+def not_drawn(what, why):
+    print(f"[{what} not drawn: {why}]")
+
+
 DEG = 180.0 / math.pi
 T_END = 2.5  # s of simulated time per engine run
-ENGINES = ("exudyn", "exudyn-stiction", "pymunk-ring", "pymunk-tangent")
-
 case = load_case("paper")
-one_mu = load_case("paper", mu_static=case.mu_kinetic)  # what a single friction coefficient can represent
+one_mu = case.with_values(mu_static=case.mu_kinetic)  # what a single friction coefficient can represent
+f1 = metrics.contact_mode_frequency(case)
+NAMES = registry.engine_names()  # every registered engine, whichever package registered it
+print("registered engines:", ", ".join(NAMES))
 
 
-def run(name, case, t_end=T_END, **settings):
+def run(name, c, t_end=T_END, **settings):
     """simulate(), or None with a note if the engine's package is not installed here."""
     try:
-        return simulate(name, case, t_end=t_end, **settings)
+        return simulate(name, c, t_end=t_end, **settings)
     except ImportError as exc:  # the registry raises EngineUnavailable, an ImportError, naming the package
-        print(f"{name}: not available ({exc}); skipped")
+        print(f"{name}: not available ({str(exc).split('; ')[0]}); skipped")
         return None
 
 
 # %% [markdown]
+# ## The engines
+#
+# The table is drawn from the registry (each adapter's description and what it can represent), so
+# an engine added to the project appears here by itself:
+
+# %%
+VARIANTS = [(name, name, {}) for name in NAMES]  # (label, engine, settings)
+if "pymunk-tangent" in NAMES and "pymunk-stiction" not in NAMES:  # the same switch, as a setting
+    VARIANTS.append(("pymunk-tangent, switch", "pymunk-tangent", {"static_kinetic_switch": True}))
+SIBLING = {"exudyn-stiction": "exudyn", "mujoco-stiction": "mujoco", "pymunk-stiction": "pymunk-tangent",
+           "pymunk-tangent, switch": "pymunk-tangent"}  # a stiction variant and its one-coefficient engine
+
+rows = ["| engine | what it is | contact | friction coefficients |", "|---|---|---|---|"]
+for name in NAMES:
+    cls = registry.adapter_class(name)
+    caps = cls.capabilities
+    rows.append(f"| `{name}` | {cls.description} | {caps.contact} | "
+                f"{'mu_s and mu_k' if caps.static_and_kinetic_friction else 'one (mu_k)'} |")
+if any(label == "pymunk-tangent, switch" for label, _, _ in VARIANTS):
+    rows.append("| `pymunk-tangent`, `static_kinetic_switch = True` | the same, its coefficient set to mu_s after a "
+                "stuck step | rigid | mu_s and mu_k |")
+say("\n".join(rows))
+
+# %% [markdown]
+# *Penalty* (Exudyn) and MuJoCo's *soft constraint* let the journal sink a little into the bore and
+# push it back, so the normal force is a spring's; a *rigid* contact (pymunk, Chipmunk2D) removes
+# the approach velocity with an impulse every step.  MuJoCo, like pymunk, only collides convex
+# shapes, so its adapter turns a plane to the bore's tangent before every step (`pymunk-tangent`
+# does the same with a segment); `pymunk-ring` builds the bore as a polygon of straight sides.
+#
 # ## The reference each engine is held to
 #
 # An engine with one friction coefficient cannot represent mu_s = 0.15 > mu_k = 0.13, so it is
 # compared with the reference run on the case **aligned** to what it can represent,
-# mu_s = mu_k = 0.13 (the project's harness does the same through each adapter's
-# `aligned_case`).  `exudyn-stiction` and `pymunk-tangent` with its switch have both
-# coefficients and are held to the paper's case.
+# mu_s = mu_k = 0.13: each adapter's `aligned_case` says which, as the project's harness does.  A
+# stiction variant has both coefficients and is held to the paper's case.
 
 # %%
 ref = {"paper": simulate("coulomb", case, t_end=T_END), "one mu": simulate("coulomb", one_mu, t_end=T_END)}
-pairs = [  # (label, engine, settings, reference)
-    ("exudyn", "exudyn", {}, "one mu"),
-    ("exudyn-stiction", "exudyn-stiction", {}, "paper"),
-    ("pymunk-ring", "pymunk-ring", {}, "one mu"),
-    ("pymunk-tangent", "pymunk-tangent", {}, "one mu"),
-    ("pymunk-tangent, switch", "pymunk-tangent", {"static_kinetic_switch": True}, "paper"),
-]
-engine_runs = {}
-for label, name, settings, against in pairs:
-    tr = run(name, case if against == "paper" else one_mu, **settings)
-    if tr is not None:
-        engine_runs[label] = (tr, against)
-        print(f"{label:24s} dt = {tr.meta['settings']['dt']:.0e} s, {tr.meta['wall_time']:.2f} s wall time for {T_END} s")
-if not engine_runs:
-    print("No engine is installed here (pip install exudyn pymunk): the rest of the notebook shows the reference only.")
+REF_LABEL = {"paper": "coulomb, mu_s = 0.15 (paper)", "one mu": "coulomb, mu_s = mu_k"}
+runs = {}  # label -> (trajectory, which reference)
+for label, name, settings in VARIANTS:
+    try:
+        sim = registry.get(name)
+    except ImportError as exc:  # the registry raises EngineUnavailable, an ImportError, naming the package
+        print(f"{name}: not available ({str(exc).split('; ')[0]}); skipped")
+        continue
+    aligned = sim.aligned_case(case, **settings)  # the paper's case, or mu_s = mu_k for one coefficient
+    against = "paper" if aligned.mu_static == case.mu_static else "one mu"
+    tr = simulate(name, aligned, t_end=T_END, **settings)
+    runs[label] = (tr, against)
+    print(f"{label:24s} held to {REF_LABEL[against]:30s} dt = {tr.meta['settings']['dt']:.0e} s, "
+          f"{tr.meta['wall_time']:.2f} s wall time for {T_END} s")
+ONE = [label for label, (_, a) in runs.items() if a == "one mu"]
+TWO = [label for label, (_, a) in runs.items() if a == "paper"]
+if not runs:
+    print("No engine is installed here (pip install -e '.[engines]'): the rest of the notebook shows the reference only.")
 
 # %% [markdown]
 # ## Against the reference
 #
-# The pendulum angle first.  The engines' q2 is indistinguishable from the reference's on a plot
-# of q2 itself, so here is the **difference**, on the engine's sampling grid:
+# The pendulum angle first.  The engines' q2 is indistinguishable from the reference's on a plot of
+# q2 itself, so here is the **difference**, on the engine's sampling grid:
 
 # %%
-fig, ax = plt.subplots(figsize=(9, 3.5))
-for label, (tr, against) in engine_runs.items():
-    r = ref[against].resample(tr.t)
-    ax.plot(tr.t, (tr.q2 - r.q2) * DEG, lw=1, label=f"{label} (vs {against})")
-ax.set_xlabel("t (s)")
-ax.set_ylabel("q2 - q2_ref (deg)")
-ax.set_title("Pendulum angle: engine minus reference")
-ax.grid(alpha=0.3)
-if engine_runs:
-    ax.legend(fontsize=8)
-fig.tight_layout()
+COLOUR = {label: f"C{i}" for i, label in enumerate(runs)}
+
+
+def legend_outside(fig, ax=None, **kw):
+    """The legend to the right of the figure, off the traces."""
+    ax = ax or fig.axes[0]
+    if ax.get_legend() is not None:
+        ax.get_legend().remove()
+    handles, labels = ax.get_legend_handles_labels()
+    fig.legend(handles, labels, loc="upper left", bbox_to_anchor=(1.0, 0.97), fontsize=8, **kw)
+
+
+if runs:
+    fig, ax = plt.subplots(figsize=(9, 3.5))
+    for label, (tr, against) in runs.items():
+        r = ref[against].resample(tr.t)
+        ax.plot(tr.t, (tr.q2 - r.q2) * DEG, lw=1, color=COLOUR[label], label=f"{label} (vs {REF_LABEL[against]})")
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("q2 - q2_ref (deg)")
+    ax.set_title("Pendulum angle: engine minus reference")
+    ax.grid(alpha=0.3)
+    ax.legend()
+    fig.tight_layout()
+    legend_outside(fig)
+else:
+    not_drawn("q2 - q2_ref", "no engine is installed")
 
 # %% [markdown]
-# The contact is where they differ.  The first swing end, with the reference's rolling (green)
-# and transition (orange) phases shaded:
+# The contact is where they differ.  The first swing end, with the reference's rolling (green) and
+# transition (orange) phases shaded; the one-coefficient engines with the aligned reference, the
+# stiction variants with the paper's:
 
 # %%
 first_end = (0.70, 0.86)
-shown = [ref["one mu"]] + [tr for tr, _ in engine_runs.values()]
-labels = ["coulomb (mu_s = mu_k)"] + list(engine_runs)
-fig = plotting.compare(shown, channels=("q1", "slip", "normal_force"), labels=labels, window=first_end, shade=ref["one mu"])
+for group, against in ((ONE, "one mu"), (TWO, "paper")):
+    if not group:
+        not_drawn(f"first swing end against {REF_LABEL[against]}", "no such engine is installed")
+        continue
+    fig = plotting.compare([ref[against]] + [runs[label][0] for label in group], channels=("q1", "slip", "normal_force"),
+                           labels=[REF_LABEL[against]] + group, window=first_end, shade=ref[against])
+    for ax in fig.axes:
+        for line, label in zip(ax.get_lines(), [None] + group):
+            line.set_color("k" if label is None else COLOUR[label])
+    fig.axes[0].legend()
+    legend_outside(fig)
+    fig.axes[0].set_title(f"First swing end: {', '.join(group)} against {REF_LABEL[against]}", fontsize=9)
 
 # %% [markdown]
-# What to see:
-#
-# * all of them stick near the swing end, at about the same time as the reference;
-# * the **penalty** contact (Exudyn) follows the reference closely: the journal sinks 1 % of the
-#   clearance into the bearing under its weight (the default stiffness), the friction is
-#   regularized below eps1, which is the reference's rolling threshold too;
-# * the **rigid** contact (pymunk) has no normal compliance and no eps: it sticks when the slip
-#   reaches zero.  Its chatter has died out before the swing end (q1 is smooth there), and on the
-#   ring the journal hops from facet to facet of the polygon, with spikes in the normal force;
-# * a reference rolling phase has no engine counterpart that is exactly as long (below).
-#
-# The project's metrics, when `comparisons.metrics` is installed, give each engine its verdict
-# against the tolerances derived from the 0.1 deg swing-end requirement:
+# The project's metrics (`metrics.compare_pair`, the report's definitions and tolerances, derived
+# from the 0.1 deg swing-end requirement) give each engine its verdict; a selection, and every
+# failure:
 
 # %%
-SHOWN = ("swing_amplitude_error", "q2_max_error", "q1_sliding_frequency_error", "rolling_time_total_error",
-         "rolling_phase_count_difference", "normal_force_range_error", "energy_dissipated_error")
-if metrics is None:
-    print("comparisons.metrics is not installed: no verdict table")
-elif engine_runs:
-    print(f"{'metric':34s}" + "".join(f"{label[:16]:>18s}" for label in engine_runs))
-    table = {}
-    for label, (tr, against) in engine_runs.items():
-        found, _ = metrics.compare_pair(case if against == "paper" else one_mu, ref[against], tr)
-        table[label] = {m.name: m for m in found}
+SHOWN = ("swing_amplitude_error", "q2_max_error", "q1_sliding_frequency_error", "q1_fast_amplitude_error",
+         "rolling_time_total_error", "rolling_phase_count_difference", "contact_lost_share", "creep_median",
+         "normal_force_range_error", "normal_force_hf_rms_error", "energy_dissipated_error")
+table = {}  # label -> metric name -> Metric
+cache = {}
+for label, (tr, against) in runs.items():
+    found, _ = metrics.compare_pair(case if against == "paper" else one_mu, ref[against], tr, cache=cache)
+    table[label] = {m.name: m for m in found}
+
+
+def cell(m):
+    if m is None or m.value is None:
+        return "n/a"
+    mark = {True: "ok", False: "**FAIL**", None: ""}[m.passed]
+    return f"{m.value:.3g} {mark}"
+
+
+if table:
+    lines = ["| metric (unit) | tolerance | " + " | ".join(f"`{label}`" for label in table) + " |",
+             "|---|---|" + "---|" * len(table)]
     for name in SHOWN:
-        cells = []
-        for label in engine_runs:
-            m = table[label].get(name)
-            if m is None or m.value is None:
-                cells.append(f"{'n/a':>18s}")
-            else:
-                mark = {True: "ok", False: "FAIL", None: ""}[m.passed]
-                cells.append(f"{m.value:>12.3g} {mark:>5s}")
-        unit = metrics.CATALOGUE[name].unit if name in metrics.CATALOGUE else "?"
-        print(f"{name + ' (' + unit + ')':34s}" + "".join(cells))
+        tols = {None if table[label].get(name) is None else table[label][name].tolerance for label in table}
+        tol = tols.pop() if len(tols) == 1 else "varies"
+        tol = f"{tol:.3g}" if isinstance(tol, float) else ("none" if tol is None else tol)
+        lines.append(f"| {name} ({metrics.CATALOGUE[name].unit}) | {tol} | "
+                     + " | ".join(cell(table[label].get(name)) for label in table) + " |")
+    say("\n".join(lines))
+    failed = {label: [n for n, m in t.items() if m.passed is False] for label, t in table.items()}
+    say("\n".join(f"* `{label}`: " + ("passes every metric of the catalogue" if not f else "fails " + ", ".join(f"`{n}`" for n in f))
+                  for label, f in failed.items()))
+else:
+    failed = {}
+    print("no engine is installed: no verdict table")
 
 # %% [markdown]
+# ## pymunk-ring's two failures
+#
+# The ring passes the swing amplitudes and fails the contact: the **chatter** (its frequency and its
+# amplitude) and the **normal force** (its range, and its part above 4 f1).  Both failures come
+# from its bore being a polygon.
+#
+# * The chatter is the journal centre swinging on a circle of radius R - r, a pendulum of that
+#   length: $f_1 \propto (R-r)^{-1/2}$ ([notebook 4](04_clearance_matters.py)).  On a straight side
+#   the centre moves on a straight line, a pendulum of infinite length: nothing pulls it back, and at
+#   the corners the inelastic contact (elasticity 0) removes the velocity into the next side.  The
+#   chatter is gone: q1 glides from side to side (the figure), its fast part a few per cent of the
+#   reference's, and the frequency the metric finds in that remainder is not the contact's mode.
+#   Without the chatter, N is smooth where the reference's oscillates, and its slow part sits above
+#   the reference's at the bottom of the swing: the range error.
+# * At a corner the contact normal turns by a whole side's angle, 360 deg / N, within a step, and
+#   the impulse that turns the journal's velocity with it is a spike in N.
+
+# %%
+ring_facts = {}
+if "pymunk-ring" in runs:
+    ring, against = runs["pymunk-ring"]
+    n_sides = ring.meta["settings"]["segments"]
+    side = 2 * math.pi / n_sides
+    index = np.floor((ring.q1 - one_mu.q1_initial) / side + 0.5)  # sides centred on q1(0)
+    corners = np.flatnonzero(np.diff(index) != 0) + 1
+    dt = metrics.sampling_step(ring)
+    high = np.abs(metrics.high_part(ring.normal_force, dt, f1) - metrics.high_part(ref[against].resample(ring.t).normal_force, dt, f1))
+    near = np.zeros(ring.t.size, dtype=bool)
+    for k in corners:
+        near[max(k - 2, 0):k + 3] = True
+    m_f, m_n = table["pymunk-ring"]["q1_sliding_frequency_error"], table["pymunk-ring"]["normal_force_hf_rms_error"]
+    slow_max = [float(np.max(metrics.slow_part(x.normal_force, dt, f1)[metrics.inner_samples(x.t, f1)]))
+                for x in (ref[against].resample(ring.t), ring)]
+    ring_facts = dict(slow_max_ref=slow_max[0], slow_max_ring=slow_max[1], sides=n_sides, side_deg=side * DEG, corners=int(corners.size), freq_error=m_f.value,
+                      freq_tol=m_f.tolerance, spike_corner=float(high[near].max()), spike_elsewhere=float(high[~near].max()),
+                      q1_span=float(np.ptp(ring.q1[ring.t > 0.05]) * DEG),
+                      range_error=table["pymunk-ring"]["normal_force_range_error"].value,
+                      range_tol=table["pymunk-ring"]["normal_force_range_error"].tolerance,
+                      hf_rms=m_n.value, hf_rms_tol=m_n.tolerance, amplitude=100 + table["pymunk-ring"]["q1_fast_amplitude_error"].value)
+    v = ring_facts
+    say(f"The ring has {v['sides']} sides of {v['side_deg']:.2f} deg; q1 spans {v['q1_span']:.1f} deg, so the journal "
+        f"crosses {v['corners']} corners in {T_END} s.  Its chatter frequency is {v['freq_error']:+.0f} % off the "
+        f"reference's (tolerance {v['freq_tol']:.3g} %) and its chatter amplitude {v['amplitude']:.0f} % of the "
+        f"reference's.  N above 4 f1, minus the reference's, reaches {v['spike_corner']:.1f} N within two samples of a "
+        f"corner and {v['spike_elsewhere']:.1f} N elsewhere.  The metrics: N's slow range is {v['range_error']:+.3g} N off "
+        f"(tolerance {v['range_tol']:.3g} N; the slow N's largest value {v['slow_max_ring']:.2f} N against the reference's "
+        f"{v['slow_max_ref']:.2f} N), the RMS of its part above 4 f1 {v['hf_rms']:+.3g} N above the reference's (tolerance {v['hf_rms_tol']:.3g} N).")
+    w0, w1 = 0.33, 0.45
+    fig, ax = plt.subplots(2, 1, figsize=(9, 5.5), sharex=True)
+    for tr, label, colour in ((ref[against], REF_LABEL[against], "k"), (ring, "pymunk-ring", COLOUR["pymunk-ring"])):
+        w = tr.window(w0, w1)
+        ax[0].plot(w.t, w.q1 * DEG, lw=0.9, color=colour, label=label)
+        ax[1].plot(w.t, w.normal_force, lw=0.9, color=colour, label=label)
+    shown_index = index[(ring.t > w0) & (ring.t < w1)]
+    for k in range(int(shown_index.min()) - 1, int(shown_index.max()) + 1):
+        ax[0].axhline((one_mu.q1_initial + (k + 0.5) * side) * DEG, color="0.6", lw=0.6, ls=":")
+    for k in corners[(ring.t[corners] > w0) & (ring.t[corners] < w1)]:
+        ax[1].axvline(ring.t[k], color="0.75", lw=0.6)
+    ax[0].set_ylabel("q1 (deg); dotted: corners")
+    ax[1].set_ylabel("N (N); grey: corner crossings")
+    ax[1].set_xlabel("t (s)")
+    ax[0].set_title("pymunk-ring at the bottom of the first swing")
+    for a in ax:
+        a.grid(alpha=0.3)
+    fig.tight_layout()
+    ax[0].legend()
+    legend_outside(fig)
+else:
+    not_drawn("pymunk-ring's q1 and N", "pymunk is not installed")
+
+# %% [markdown]
+# Does a finer polygon cure it?  The ring with 2, 4 and 8 times the default number of sides, over the
+# first second (every side is a collision candidate, so a step costs in proportion to the sides):
+
+# %%
+finer = {}
+if "pymunk-ring" in runs:
+    ref_1s = simulate("coulomb", one_mu, t_end=1.0)
+    for k in (1, 2, 4, 8):
+        n = k * ring_facts["sides"]
+        tr = simulate("pymunk-ring", one_mu, t_end=1.0, segments=n)
+        m = {x.name: x for x in metrics.compare_pair(one_mu, ref_1s, tr).metrics}
+        finer[n] = dict(freq=m["q1_sliding_frequency_error"].value, size=100 + m["q1_fast_amplitude_error"].value,
+                        hf=m["normal_force_hf_rms_error"].value, range=m["normal_force_range_error"].value, wall=tr.meta["wall_time"])
+        f = finer[n]
+        print(f"{n:4d} sides: chatter {f['freq']:+6.1f} % in frequency, {f['size']:4.1f} % of the reference's amplitude; "
+              f"N above 4 f1 {f['hf']:+.3f} N RMS, N's slow range {f['range']:+.3f} N off; {f['wall']:.2f} s wall for 1 s")
+    say(f"From {min(finer)} to {max(finer)} sides the N spikes shrink (N above 4 f1 from {finer[min(finer)]['hf']:+.3f} to "
+        f"{finer[max(finer)]['hf']:+.3f} N RMS) but the chatter does not come back: its frequency stays "
+        f"{min(f['freq'] for f in finer.values()):+.0f} to {max(f['freq'] for f in finer.values()):+.0f} % off, its amplitude "
+        f"below {max(f['size'] for f in finer.values()):.0f} % of the reference's.")
+else:
+    not_drawn("the finer rings", "pymunk is not installed")
+
+# %% [markdown]
+# More sides bring the corners closer together and the turn at each corner smaller, so the spikes
+# shrink; but every side is still flat, and the journal centre still runs on straight lines between
+# corners, where nothing restores the chatter.  `pymunk-tangent` keeps pymunk's solver and replaces
+# the polygon by one segment turned to the bore's tangent every step, a curved bore to the journal:
+# its row in the table above is the comparison.
+#
+# ## The chatter, half swing by half swing
+#
+# The reference's contact-angle oscillation, which the paper connects to bearing pitting, is damped
+# by nothing but friction: the journal breaks away at each swing end and the chatter starts again.
+# What an engine does to it shows in the **RMS of q1's fast part** (q1 minus its part below f1/5),
+# over each half swing's sliding, and in 40 ms windows as a share of the reference's in the same
+# window (its **decay after each break-away**).
+
+# %%
+HALF = metrics.pendulum_swing_ends(one_mu, ref["one mu"].t, ref["one mu"].q2, ref["one mu"].q2dot).t
+WINDOW = 0.04  # s
+
+
+def sliding_mask(tr, trim=10 / f1):
+    """Sliding samples, `trim` away from any phase change and from the run's ends (the filter's edges)."""
+    mask = (tr.phase == "sliding") & metrics.inner_samples(tr.t, f1)
+    change = tr.t[1:][tr.phase[1:] != tr.phase[:-1]]
+    for tc in change:
+        mask &= np.abs(tr.t - tc) > trim
+    return mask
+
+
+def chatter_rms(tr, edges, mask):
+    """RMS (deg) of q1's fast part over the masked samples between consecutive `edges`."""
+    fast = metrics.fast_part(tr.q1, metrics.sampling_step(tr), f1)
+    out = []
+    for a, b in zip(edges[:-1], edges[1:]):
+        m = mask & (tr.t >= a) & (tr.t < b)
+        out.append(float(np.sqrt(np.mean(fast[m] ** 2)) * DEG) if m.sum() > 50 else math.nan)
+    return np.array(out)
+
+
+per_half, windows, decay = {}, {}, {}
+for against in ("one mu", "paper"):
+    r = ref[against]
+    per_half[REF_LABEL[against]] = chatter_rms(r, HALF, sliding_mask(r))
+WIN = np.arange(0.05, T_END - 0.05, WINDOW)
+for label, (tr, against) in runs.items():
+    r = ref[against].resample(tr.t)
+    mask = sliding_mask(tr) & sliding_mask(r)
+    per_half[label] = chatter_rms(tr, HALF, mask) / chatter_rms(r, HALF, mask) * 100
+    windows[label] = chatter_rms(tr, WIN, mask) / chatter_rms(r, WIN, mask) * 100
+    decay[label] = []
+    for a, b in zip(HALF[:-1], HALF[1:]):  # ln(share) against t over each half swing: its slope is -1/tau
+        centre = WIN[:-1] + WINDOW / 2
+        k = (centre > a) & (centre < b) & np.isfinite(windows[label]) & (windows[label] > 0)
+        slope = np.polyfit(centre[k], np.log(windows[label][k]), 1)[0] if k.sum() > 3 else math.nan
+        first = windows[label][k][0] if k.any() else math.nan
+        decay[label].append((float(first), float(-1 / slope) if slope < 0 else math.inf))
+
+say(f"The reference's chatter RMS per half swing (mu_s = mu_k): "
+    + ", ".join(f"{x:.2f}" for x in per_half[REF_LABEL['one mu']]) + " deg; with the paper's mu_s: "
+    + ", ".join(f"{x:.2f}" for x in per_half[REF_LABEL['paper']]) + " deg.  The engines', as a share of their reference's:")
+lines = ["| engine | per half swing (% of the reference's) | first window after each break-away (%) | decay time over the half swing (s) |",
+         "|---|---|---|---|"]
+for label in runs:
+    lines.append(f"| `{label}` | " + ", ".join(f"{x:.0f}" for x in per_half[label]) + " | "
+                 + ", ".join(f"{a:.0f}" for a, _ in decay[label]) + " | "
+                 + ", ".join("no decay" if not math.isfinite(tau) else f"{tau:.2g}" for _, tau in decay[label]) + " |")
+if runs:
+    say("\n".join(lines))
+
+if runs:
+    fig, ax = plt.subplots(2, 1, figsize=(9, 5.5), sharex=True, gridspec_kw={"height_ratios": (1, 1.6)})
+    centre = WIN[:-1] + WINDOW / 2
+    for against, colour in (("one mu", "k"), ("paper", "0.55")):
+        r = ref[against]
+        ax[0].plot(centre, chatter_rms(r, WIN, sliding_mask(r)), ".-", lw=0.9, color=colour, label=REF_LABEL[against])
+    for label in runs:
+        ax[1].plot(centre, windows[label], ".-", lw=0.9, color=COLOUR[label], label=label)
+    for a in ax:
+        for te in HALF[1:]:
+            a.axvline(te, color="0.7", lw=0.8, ls="--")
+        a.grid(alpha=0.3)
+    ax[1].axhline(100, color="k", lw=0.8)
+    ax[0].set_ylabel("reference's chatter\nRMS (deg)")
+    ax[1].set_ylabel("engine's chatter\n(% of its reference's)")
+    ax[1].set_xlabel("t (s); dashed: swing ends")
+    ax[0].set_title(f"Chatter in {1e3 * WINDOW:.0f} ms windows of sliding")
+    fig.tight_layout()
+    ax[0].legend()
+    ax[1].legend()
+    h0, l0 = ax[0].get_legend_handles_labels()
+    h1, l1 = ax[1].get_legend_handles_labels()
+    ax[0].get_legend().remove()
+    ax[1].get_legend().remove()
+    fig.legend(h0 + h1, l0 + l1, loc="upper left", bbox_to_anchor=(1.0, 0.97), fontsize=8)
+else:
+    not_drawn("chatter per window", "no engine is installed")
+
+T_HALF = float(np.mean(np.diff(HALF)))
+loss_per_half = {label: [100 * (1 - math.exp(-T_HALF / tau)) for _, tau in decay[label]] for label in runs}
+if runs:
+    say("\n".join(f"* `{label}` keeps {min(per_half[label]):.0f} to {max(per_half[label]):.0f} % of the reference's chatter "
+                  f"per half swing; after each break-away it starts at {min(a for a, _ in decay[label]):.0f} to "
+                  f"{max(a for a, _ in decay[label]):.0f} % and loses " + ", ".join(f"{x:.0f}" for x in loss_per_half[label])
+                  + f" % of that share over the half swing ({T_HALF:.2f} s)." for label in runs))
+
+# %% [markdown]
+# How to read it: the reference's chatter (top) is largest near the swing ends and smallest at the
+# bottom of the swing, where the load, and with it the chatter's frequency, is highest: an
+# oscillator whose frequency rises slowly keeps its energy over its frequency, so its amplitude
+# falls as the frequency rises, and comes back as it falls.  That is why an engine is measured
+# against the reference *in the same window* (bottom).  An engine at 100 % keeps the chatter; a share
+# that returns near 100 % after each break-away and falls through the half swing means the engine
+# restarts the chatter right and damps it with damping of its own; the decay time is the time in which
+# its share falls by a factor e ("no decay" where it does not fall), and the sentences below turn it
+# into a loss per half swing.
+#
 # ## Step size
 #
-# Each engine at its default step dt0 (set by the adapter from the case: 1/40 of the period of the
-# contact-angle oscillation, rounded to divide the 0.1 ms sampling), at 2 and 4 times it, and at
-# half of it.  Three measures against the reference:
+# Each engine at its default step dt0 (set by the adapter from the case: 1/40 of the chatter's
+# period, rounded to divide the 0.1 ms sampling), at 2 and 4 times it, and at half of it.  MuJoCo's
+# contact references follow the step (its adapter derives them from dt), so a step study changes
+# them too.  With the project's metrics:
 #
-# * the **swing-end amplitude error**, worst over the swing ends (the project's requirement is 0.1 deg);
-# * the **chatter frequency**: the frequency of q1's fast oscillation at the bottom of the first swing,
-#   where the load is steady (the frequency follows the load, notebook 1);
-# * the **chatter amplitude** there (RMS of q1's fast part), relative to the reference's.
-#
-# Small helpers compute them here (the project's `metrics.compare_pair`, above, has its own
-# definitions; the notebook also runs without it):
+# * the **swing-end amplitude error**, worst over the swing ends (the requirement is 0.1 deg);
+# * the **chatter frequency error** (q1's mean frequency while sliding, against the reference's);
+# * the **chatter amplitude** (RMS of q1's fast part while sliding, % of the reference's);
+# * the **share of samples without contact** (a rigid or soft contact that bounces).
 
 # %%
-def swing_end_amplitudes(tr, min_separation=0.3):
-    """|q2| (rad) at the sign changes of q2' after the release, q2 interpolated linearly."""
-    v = tr.q2dot
-    keep = []
-    for k in np.flatnonzero(np.signbit(v[1:]) != np.signbit(v[:-1])):
-        if tr.t[k] > min_separation and (not keep or tr.t[k] - tr.t[keep[-1]] > min_separation):
-            keep.append(k)
-    k = np.array(keep, dtype=int)
-    u = v[k] / (v[k] - v[k + 1])
-    return np.abs(tr.q2[k] + u * (tr.q2[k + 1] - tr.q2[k]))
-
-
-def chatter(tr, t0=0.33, t1=0.45):
-    """(frequency in Hz, RMS in deg) of q1's fast part from t0 to t1: q1 minus a quartic fit,
-    the frequency at the peak of its Hann-windowed, zero-padded spectrum."""
-    w = tr.window(t0, t1)
-    t = w.t - w.t[0]
-    fast = w.q1 - np.polyval(np.polyfit(t, w.q1, 4), t)
-    n = 1 << int(math.ceil(math.log2(64 * fast.size)))
-    power = np.abs(np.fft.rfft(fast * np.hanning(fast.size), n)) ** 2
-    f = np.fft.rfftfreq(n, float(np.median(np.diff(w.t))))
-    band = f > 50.0  # above what is left of the swing
-    return float(f[band][np.argmax(power[band])]), float(np.sqrt(np.mean(fast**2)) * DEG)
-
-
-def errors(tr, against):
-    """Swing-end amplitude error (deg, worst), chatter frequency error (%) and chatter amplitude (% of the reference's)."""
-    a, b = swing_end_amplitudes(tr), swing_end_amplitudes(ref[against])
-    n = min(a.size, b.size)
-    (f, rms), (f_r, rms_r) = chatter(tr), chatter(ref[against])
-    return float(np.max(np.abs(a[:n] - b[:n])) * DEG), 100.0 * (f / f_r - 1.0), 100.0 * rms / rms_r
-
-
-f_ref, rms_ref = chatter(ref["one mu"])
-print(f"reference, bottom of the first swing: chatter at {f_ref:.1f} Hz, RMS {rms_ref:.2f} deg")
-
-# %%
-study = {}  # (engine, factor) -> (wall time, amplitude error, frequency error, chatter amplitude) or a message
-for name in ("exudyn", "pymunk-tangent"):
-    if name not in engine_runs:  # the run at default settings is labelled by the engine's name
-        continue
-    default = engine_runs[name][0]
+STEP_ENGINES = [n for n in ("exudyn", "mujoco", "pymunk-tangent") if n in runs]
+FACTORS = (4, 2, 1, 0.5)
+study = {}  # (engine, factor) -> dict, or a message
+for name in STEP_ENGINES:
+    default = runs[name][0]
     dt0 = default.meta["settings"]["dt"]
-    for f in (4, 2, 1, 0.5):
+    for f in FACTORS:
         dt = dt0 * f
         if f == 1:
             tr = default
@@ -227,184 +485,415 @@ for name in ("exudyn", "pymunk-tangent"):
                 study[name, f] = str(exc).splitlines()[0]
                 print(f"{name:15s} dt = {dt:.1e} s: {study[name, f]}")
                 continue
-        study[name, f] = (tr.meta["wall_time"], *errors(tr, "one mu"))
-        wall, amp, freq, size = study[name, f]
-        print(f"{name:15s} dt = {dt:.1e} s: {wall:5.2f} s wall, swing-end error {amp:.4f} deg,"
-              f" chatter {freq:+5.1f} % in frequency, {size:5.1f} % of the reference's amplitude")
+        m = {x.name: x for x in metrics.compare_pair(one_mu, ref["one mu"], tr, cache=cache).metrics}
+        study[name, f] = dict(wall=tr.meta["wall_time"], amp=abs(m["swing_amplitude_error"].value),
+                              freq=m["q1_sliding_frequency_error"].value, size=100 + m["q1_fast_amplitude_error"].value,
+                              lost=m["contact_lost_share"].value)
+        s = study[name, f]
+        print(f"{name:15s} dt = {dt:.1e} s ({f:g} dt0): {s['wall']:5.2f} s wall, swing-end error {s['amp']:.4f} deg, "
+              f"chatter {s['freq']:+6.2f} % in frequency, {s['size']:5.1f} % of the reference's amplitude, "
+              f"{s['lost']:.3g} % of samples without contact")
+if not STEP_ENGINES:
+    print("none of exudyn, mujoco, pymunk-tangent is installed: no step study")
+
+# %%
+trend = {}
+
+
+def sentence(name):
+    s = {f: study[name, f] for f in FACTORS if isinstance(study.get((name, f)), dict)}
+    if 4 not in s or 0.5 not in s:
+        return f"`{name}`: the study is incomplete here"
+    coarse, fine = s[4], s[0.5]
+    trend[name] = dict(freq_coarse=coarse["freq"], freq_fine=fine["freq"], size_coarse=coarse["size"],
+                       size_fine=fine["size"], lost_coarse=coarse["lost"], amp_max=max(x["amp"] for x in s.values()))
+    coarser = [s[f]["freq"] for f in (2, 4) if f in s]
+    way = ("**slow**" if max(coarser) < 0 else "**fast**" if min(coarser) > 0
+           else f"**fast** at 2 dt0 and **slow** at 4 dt0" if s[2]["freq"] > 0 else "**slow** at 2 dt0 and **fast** at 4 dt0")
+    trend[name]["way"] = way.replace("*", "")
+    text = (f"`{name}`'s chatter runs {way} as the step coarsens (frequency error "
+            + ", ".join(f"{s[f]['freq']:+.2f} % at {f:g} dt0" for f in FACTORS if f in s)
+            + f"); its chatter amplitude goes from {coarse['size']:.0f} % of the reference's at 4 dt0 to "
+            f"{fine['size']:.0f} % at dt0/2")
+    if coarse["lost"] > 0:
+        text += f", and at 4 dt0 it loses contact in {coarse['lost']:.2g} % of the samples (it bounces)"
+    return text + "."
+
+
+if STEP_ENGINES:
+    say("\n".join("* " + sentence(name) for name in STEP_ENGINES)
+        + f"\n\nThe worst swing-end error anywhere in the study is "
+          f"{max(s['amp'] for s in study.values() if isinstance(s, dict)):.3g} deg, against the 0.1 deg requirement.")
 
 # %% [markdown]
-# Look at the three columns separately:
+# The swing-end errors stay far below the requirement at every step: the gross motion is easy.  The
+# chatter is not: its frequency and amplitude converge only as the step shrinks, and the sign of the
+# frequency error at a coarse step is each integrator's own, as the sentences above say engine by
+# engine.  A step that is too coarse for a contact can show as lost contact: the journal bounces, and
+# its chatter is then no longer the contact's.  If a setting is refused (a step that does not divide the
+# sampling, say), the adapter says why in one line.
 #
-# * the **swing-end errors** are far below the 0.1 deg requirement at every step: the gross motion
-#   is easy;
-# * the **chatter frequency** converges as the step shrinks (a coarse step makes the oscillation
-#   slow, with only 10 steps per period at 4 dt0);
-# * the **chatter amplitude** is where the engines part: the reference's contact-angle oscillation,
-#   which the paper connects to bearing pitting, is damped by nothing but friction.  Exudyn keeps
-#   most of it, more with a finer step (generalized-alpha's numerical damping, spectral radius 0.9,
-#   takes the rest); pymunk's velocity-level contact is inelastic and removes almost all of it, at
-#   every step.
+# ## Contact stiffness (Exudyn)
 #
-# If a setting is refused (a step that does not divide the sampling, say), the adapter says why in
-# one line.
-#
-# ## Contact stiffness
-#
-# A penalty contact trades stiffness for step size.  The adapter's default,
-# k0 = 1000 N_peak / (R - r) (N_peak the load at the bottom of the first swing), lets the journal
-# sink a thousandth of the clearance under that load; 5 times softer and 10 times stiffer (the
-# damping stays critical, `damping_ratio = 1`, whatever the stiffness):
+# A penalty contact trades stiffness for step size.  The adapter's default stiffness k0 lets the
+# journal sink a thousandth of the clearance under the load at the bottom of the first swing
+# (k0 = 1000 N_peak / (R - r)); here 5 times softer and 10 times stiffer (the damping stays at the
+# adapter's damping ratio, whatever the stiffness):
 
 # %%
 stiffness = {}
-if "exudyn" in engine_runs:
-    default = engine_runs["exudyn"][0]
+if "exudyn" in runs:
+    default = runs["exudyn"][0]
     k0 = default.meta["settings"]["contact_stiffness"]
     for f in (0.2, 1.0, 10.0):
         tr = default if f == 1.0 else simulate("exudyn", one_mu, t_end=T_END, contact_stiffness=k0 * f)
-        stiffness[f] = tr
-        amp, freq, size = errors(tr, "one mu")
-        sink = one_mu.weight / (k0 * f) / one_mu.clearance
-        print(f"k = {f:4.1f} k0: sinks {100 * sink:6.3f} % of the clearance; chatter {freq:+5.1f} % in frequency,"
-              f" {size:5.1f} % in amplitude; swing-end error {amp:.4f} deg; {tr.meta['wall_time']:.2f} s wall")
-    fig = plotting.compare([ref["one mu"]] + list(stiffness.values()), channels=("q1", "normal_force"),
-                           labels=["coulomb (mu_s = mu_k)"] + [f"exudyn, k = {f:g} k0" for f in stiffness],
-                           window=(0.36, 0.42))
+        m = {x.name: x for x in metrics.compare_pair(one_mu, ref["one mu"], tr, cache=cache).metrics}
+        stiffness[f] = dict(tr=tr, sink=one_mu.weight / (k0 * f) / one_mu.clearance * 100,
+                            freq=m["q1_sliding_frequency_error"].value, size=100 + m["q1_fast_amplitude_error"].value,
+                            amp=abs(m["swing_amplitude_error"].value), wall=tr.meta["wall_time"])
+        s = stiffness[f]
+        print(f"k = {f:4.1f} k0: sinks {s['sink']:6.3f} % of the clearance under mg; chatter {s['freq']:+6.2f} % in frequency, "
+              f"{s['size']:5.1f} % of the reference's amplitude; swing-end error {s['amp']:.4f} deg; {s['wall']:.2f} s wall")
+    fig = plotting.compare([ref["one mu"]] + [s["tr"] for s in stiffness.values()], channels=("q1", "normal_force"),
+                           labels=[REF_LABEL["one mu"]] + [f"exudyn, k = {f:g} k0" for f in stiffness], window=(0.36, 0.42))
+    legend_outside(fig)
+    soft, stiff = stiffness[0.2], stiffness[10.0]
+    say(f"From 0.2 k0 to 10 k0 the chatter frequency error goes from {soft['freq']:+.2f} % to {stiff['freq']:+.2f} % and "
+        f"the chatter amplitude from {soft['size']:.0f} % to {stiff['size']:.0f} % of the reference's, at "
+        f"{soft['wall']:.2f} and {stiff['wall']:.2f} s wall time.")
 else:
-    print("exudyn is not available: no stiffness study")
+    not_drawn("Exudyn's stiffness study", "exudyn is not installed")
 
 # %% [markdown]
-# The softer contact lets the journal centre sit further out, as if the clearance were larger, so
-# the chatter slows (its frequency goes as (R - r)^-1/2: notebook 4), and the radial bounce of the
-# compliant contact adds to it (the normal force swings wider).  The stiffer contact is closer to
-# the rigid reference; Exudyn's implicit integrator takes it at the same step and about the same cost.
+# A softer contact lets the journal centre sit further out, as if the clearance were larger, and
+# adds its own radial bounce; the stiffer one is closer to the rigid reference.  An implicit
+# integrator such as Exudyn's takes the stiffer contact at the same step.
 #
 # ## Work-precision
 #
-# Error against wall time for every point of the step study; the dotted line is what the
-# reference itself costs for the same 2.5 s, sampled every 0.1 ms.
+# Error against wall time for every point of the step study (colour: engine; marker: step); the
+# dotted line is what the reference itself costs for the same 2.5 s, sampled every 0.1 ms.
 
 # %%
-fig, ax = plt.subplots(1, 3, figsize=(13, 4))
-for i, name in enumerate(("exudyn", "pymunk-tangent")):
-    pts = sorted((v[0], v[1], v[2], v[3], f) for (n, f), v in study.items() if n == name and not isinstance(v, str))
-    if not pts:
-        continue
-    wall, amp, freq, size, fac = (np.array(x) for x in zip(*pts))
-    for a, y in zip(ax, (np.maximum(amp, 1e-6), np.maximum(np.abs(freq), 1e-2), size)):
-        a.plot(wall, y, "o-", color=f"C{i}", label=name)
-        for w, v, fc in zip(wall, y, fac):
-            a.annotate(f"{fc:g} dt0", (w, v), textcoords="offset points", xytext=(4, 4), fontsize=8)
-ax[0].axhline(0.1, color="C3", ls="--", lw=1, label="requirement, 0.1 deg")
-ax[0].set_yscale("log")
-ax[1].set_yscale("log")
-ax[0].set_ylabel("worst swing-end amplitude error (deg)")
-ax[1].set_ylabel("|chatter frequency error| (%)")
-ax[2].set_ylabel("chatter amplitude (% of the reference's)")
-ax[2].axhline(100, color="k", lw=1)
-for a in ax:
-    a.axvline(ref["one mu"].meta["wall_time"], color="k", ls=":", lw=1, label="reference (coulomb)")
-    a.set_xscale("log")
-    a.set_xlabel("wall time for 2.5 s (s)")
-    a.grid(alpha=0.3, which="both")
-ax[0].legend(fontsize=8)
-fig.tight_layout()
+MARKER = {4: "s", 2: "^", 1: "o", 0.5: "v"}
+points = {name: [(f, study[name, f]) for f in FACTORS if isinstance(study.get((name, f)), dict)] for name in STEP_ENGINES}
+if any(points.values()):
+    fig, ax = plt.subplots(1, 3, figsize=(13, 4))
+    for name, pts in points.items():
+        pts = sorted(pts, key=lambda p: p[1]["wall"])
+        wall = [s["wall"] for _, s in pts]
+        for a, key, floor in zip(ax, ("amp", "freq", "size"), (1e-6, 1e-3, None)):
+            y = [max(abs(s[key]), floor) if floor else s[key] for _, s in pts]
+            a.plot(wall, y, "-", color=COLOUR[name], lw=1)
+            for (f, _), w, v in zip(pts, wall, y):
+                a.plot(w, v, MARKER[f], color=COLOUR[name], ms=6)
+    ax[0].axhline(0.1, color="C3", ls="--", lw=1)
+    ax[0].set_ylabel("worst swing-end amplitude error (deg)")
+    ax[1].set_ylabel("|chatter frequency error| (%)")
+    ax[2].set_ylabel("chatter amplitude (% of the reference's)")
+    ax[2].axhline(100, color="k", lw=1)
+    plain = FuncFormatter(lambda v, _: f"{v:g}")
+    for a in ax:
+        a.axvline(ref["one mu"].meta["wall_time"], color="k", ls=":", lw=1)
+        a.set_xscale("log")
+        a.xaxis.set_major_locator(LogLocator(base=10, subs=(1, 2, 5)))
+        a.xaxis.set_major_formatter(plain)
+        a.xaxis.set_minor_formatter(NullFormatter())
+        a.set_xlabel("wall time for 2.5 s (s)")
+        a.grid(alpha=0.3, which="both")
+    for a in ax[:2]:
+        a.set_yscale("log")
+        a.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:.0e}" if v < 1e-2 else f"{v:g}"))
+        a.yaxis.set_minor_formatter(NullFormatter())
+    handles = [Line2D([], [], color=COLOUR[n], lw=1, label=n) for n in points if points[n]]
+    handles += [Line2D([], [], color="0.3", marker=MARKER[f], ls="", label=f"{f:g} dt0") for f in FACTORS]
+    handles += [Line2D([], [], color="C3", ls="--", lw=1, label="requirement, 0.1 deg"),
+                Line2D([], [], color="k", ls=":", lw=1, label="reference (coulomb)")]
+    fig.tight_layout()
+    fig.legend(handles=handles, loc="center left", bbox_to_anchor=(1.0, 0.5), fontsize=8)
+else:
+    not_drawn("the work-precision plot", "no engine of the step study is installed")
 
 # %% [markdown]
 # A work-precision plot on the swing amplitudes alone says every engine is fine at any of these
-# steps, and the cheapest step wins.  On the contact's own dynamics the picture changes: Exudyn's
-# chatter needs the small step to get its frequency and amplitude right, and pymunk's is almost
-# gone at every step.  Which plot matters depends on the question: the pendulum's motion, or the
-# bearing's.
+# steps, and the cheapest step wins.  On the contact's own dynamics the picture changes: the chatter
+# needs the finer steps to get its frequency and amplitude right.  Which plot matters depends on the
+# question: the pendulum's motion, or the bearing's.
+#
+# ## MuJoCo: a soft contact that bounces, and a stuck contact that creeps
+#
+# MuJoCo's contact is a *soft constraint*: its solver finds the contact force of a spring-damper
+# whose time constant and impedance (`solref`, `solimp`) the model sets, with friction inside an
+# elliptic cone.  The adapter's defaults (preset `expert`) derive those from the step: a deadbeat
+# normal, a small flat impedance, hard friction rows.  What a user who does not tune runs is
+# MuJoCo's own defaults (preset `stock`); `stiff` is a stiff contact on MuJoCo's stock impedance.
+# Left: the **normal force** and the **contact fraction** (the share of a sample's steps with
+# contact) with each preset.  Right: the `static-hold` case, the pendulum released in a rolling
+# equilibrium that needs |F|/N = 0.14, between mu_k and mu_s: native MuJoCo (one coefficient) cannot
+# hold it and slides to the kinetic friction angle, as the aligned reference does; the stiction
+# variant holds it, but its regularized friction lets the stuck contact **creep**.
+
+# %%
+bounce, hold = {}, {}
+hold_case = load_case("static-hold")
+T_HOLD = 1.0
+hold_ref = {"paper": simulate("coulomb", hold_case, t_end=T_HOLD, eps_limit=True),  # the case file's [run.reference]
+            "one mu": simulate("coulomb", hold_case.with_values(mu_static=hold_case.mu_kinetic), t_end=T_HOLD, eps_limit=True)}
+if "mujoco" in runs:
+    for preset in ("expert", "stock", "stiff"):
+        tr = runs["mujoco"][0] if preset == "expert" else run("mujoco", one_mu, t_end=1.0, preset=preset)
+        w = tr.window(0.05, 1.0)
+        lost = metrics.phase_runs(w.t, np.where(w.contact_fraction < 1, "lost", "held"), "lost")
+        bounce[preset] = dict(tr=tr, share=float(100 * (1 - np.mean(w.contact_fraction))), losses=len(lost) / (w.t[-1] - w.t[0]),
+                              n_max=float(w.normal_force.max()), first=float(lost[0][0]) if len(lost) else math.nan,
+                              longest=float(1e3 * np.max(np.diff(lost, axis=1))) if len(lost) else 0.0)
+    bounce_ref_max = float(ref["one mu"].window(0.05, 1.0).normal_force.max())
+    for preset, b in bounce.items():
+        print(f"mujoco, preset {preset:6s}: contact lost in {b['share']:5.2f} % of the steps, {b['losses']:5.0f} times a second "
+              f"(longest {b['longest']:.1f} ms); N up to {b['n_max']:6.1f} N (reference {bounce_ref_max:.1f} N)")
+for label, (tr, against) in runs.items():
+    name, settings = next((n, s) for lab, n, s in VARIANTS if lab == label)
+    c = registry.get(name).aligned_case(hold_case, **settings)
+    h = simulate(name, c, t_end=T_HOLD, **settings)
+    hold[label] = dict(tr=h, two=against == "paper", change=float((h.q1[-1] - h.q1[0]) * DEG),
+                       wander=float(np.max(np.abs(h.q1 - h.q1[0])) * DEG), slip=float(np.median(np.abs(h.slip))),
+                       rolling=float(np.mean(h.phase == "rolling")), drift=float(np.polyfit(h.t, (h.q1 - h.q1[0]) * DEG, 1)[0]))
+    x = hold[label]
+    print(f"static-hold, {label:24s} q1 {h.q1[0] * DEG:.4f} -> {h.q1[-1] * DEG:.4f} deg in {T_HOLD:g} s (at most "
+          f"{x['wander']:.3g} deg away), median |slip| {x['slip']:.2g} m/s, {100 * x['rolling']:.0f} % of the samples rolling")
+for against, r in hold_ref.items():
+    print(f"static-hold, {REF_LABEL[against]:30s} q1 {r.q1[0] * DEG:.4f} -> {r.q1[-1] * DEG:.4f} deg, "
+          f"median |slip| {np.median(np.abs(r.slip)):.2g} m/s")
+kinetic_angle = math.degrees(math.atan(hold_case.mu_kinetic))
+slide = float((hold_ref["one mu"].q1[-1] - hold_ref["one mu"].q1[0]) * DEG)  # what one coefficient does
+for x in hold.values():
+    x["held"] = abs(x["change"]) < 0.1 * abs(slide)  # within a tenth of the one-coefficient slide
+
+# %%
+if "mujoco" in runs:
+    b = bounce["stock"]
+    t0 = b["first"] if math.isfinite(b["first"]) else 0.2
+    win = (t0 - 0.005, t0 + 0.025)
+    fig, ax = plt.subplots(3, 2, figsize=(13, 7.5), sharex="col")
+    presets = {"expert": "C1", "stock": "C4", "stiff": "C5"}
+    for tr, label, colour, axes in [(ref["one mu"], REF_LABEL["one mu"], "k", (0,))] + [
+            (bounce[p]["tr"], f"mujoco, preset {p}", c, (0,) if p != "stiff" else (1,)) for p, c in presets.items() if p in bounce]:
+        w = tr.window(*win)
+        for i in axes:
+            ax[i, 0].plot(w.t, w.normal_force, lw=0.9, color=colour, label=label)
+        ax[2, 0].plot(w.t, w.contact_fraction, lw=0.9, color=colour, label=label)
+    ax[0, 0].set_ylabel("N (N)")
+    ax[1, 0].set_ylabel("N (N), stiff preset")
+    ax[2, 0].set_ylabel("contact fraction")
+    ax[2, 0].set_xlabel("t (s)")
+    ax[0, 0].set_title("native MuJoCo on the paper case (mu_s = mu_k), three presets", fontsize=9)
+    shown = [(hold_ref["paper"], REF_LABEL["paper"], "k", "-"), (hold_ref["one mu"], REF_LABEL["one mu"], "0.3", "--")]
+    shown += [(hold[x]["tr"], x, COLOUR[x], "-") for x in ("mujoco", "mujoco-stiction") if x in hold]
+    for tr, label, colour, ls in shown:
+        ax[0, 1].plot(tr.t, tr.q1 * DEG, ls, lw=1, color=colour, label=label, zorder=3 if ls == "--" else 2)
+    ax[0, 1].axhline(kinetic_angle, color="0.7", lw=0.8, ls=":")
+    ax[0, 1].set_ylabel("q1 (deg); dotted: atan(mu_k)")
+    ax[0, 1].set_title("static-hold: held or not", fontsize=9)
+    ax[0, 1].legend(fontsize=7, loc="lower left")
+    for tr, label, colour, ls in shown[2:]:
+        ax[1, 1].plot(tr.t, np.maximum(np.abs(tr.slip), 1e-12), ls, lw=0.8, color=colour, label=label)
+    ax[1, 1].axhline(hold_case.eps_roll, color="0.6", lw=0.8, ls=":")
+    ax[1, 1].set_yscale("log")
+    ax[1, 1].set_ylabel("|slip| (m/s); dotted: eps1")
+    ax[1, 1].set_title("the slip (the reference's held contact: exactly 0)", fontsize=9)
+    for tr, label, colour, ls in shown[:1] + shown[3:]:
+        ax[2, 1].plot(tr.t, (tr.q1 - tr.q1[0]) * DEG * 1e3, ls, lw=1, color=colour, label=label)
+    ax[2, 1].set_ylabel("q1 - q1(0) (mdeg)")
+    ax[2, 1].set_xlabel("t (s)")
+    ax[2, 1].set_title("the held contact, magnified: creep", fontsize=9)
+    for a in ax.flat:
+        a.grid(alpha=0.3)
+    fig.tight_layout()
+    handles = [Line2D([], [], color="k", lw=1, label=REF_LABEL["one mu"])]
+    handles += [Line2D([], [], color=c, lw=1, label=f"mujoco, preset {p}") for p, c in presets.items() if p in bounce]
+    fig.legend(handles=handles, loc="lower center", bbox_to_anchor=(0.27, 1.0), ncol=2, fontsize=8)
+    say(f"With the adapter's defaults native MuJoCo keeps contact in every step ({bounce['expert']['share']:.2g} % lost, "
+        f"N up to {bounce['expert']['n_max']:.0f} N, the reference's {bounce_ref_max:.0f} N).  With MuJoCo's stock settings "
+        f"it bounces: contact lost in {bounce['stock']['share']:.2g} % of the steps, {bounce['stock']['losses']:.0f} times a "
+        f"second, N up to {bounce['stock']['n_max']:.0f} N; the stiff contact on the stock impedance loses it in "
+        f"{bounce['stiff']['share']:.0f} % of the steps, with spikes up to {bounce['stiff']['n_max']:.0f} N.  On "
+        f"static-hold native MuJoCo slides from {hold['mujoco']['tr'].q1[0] * DEG:.2f} to "
+        f"{hold['mujoco']['tr'].q1[-1] * DEG:.2f} deg (atan(mu_k) = {kinetic_angle:.2f} deg); "
+        + (f"`mujoco-stiction` {'holds' if hold['mujoco-stiction']['held'] else 'does not hold'} it: q1 moves at most "
+           f"{1e3 * hold['mujoco-stiction']['wander']:.2g} mdeg, rocking and drifting by {1e3 * hold['mujoco-stiction']['drift']:+.2g} "
+           f"mdeg/s (a line fitted to q1), and the stuck contact creeps at a median slip of "
+           f"{hold['mujoco-stiction']['slip']:.2g} m/s, where the reference's slip is exactly 0."
+           if "mujoco-stiction" in hold else "`mujoco-stiction` is not registered here."))
+else:
+    not_drawn("MuJoCo's bounce and creep", "mujoco is not installed")
+
+# %% [markdown]
+# The bounce is a property of settings, not of the engine: the stock soft contact lets the journal
+# leave the bore for a few steps at a time (the longest loss is printed), and N comes back above the
+# reference's largest value; the swing amplitudes never show it.  The creep is the price of MuJoCo's regularized friction: a stuck contact
+# still slips at a rate set by the friction rows' softness (the adapter's `impratio` makes it
+# small).
 #
 # ## What a single friction coefficient changes
 #
-# Stiction (mu_s > mu_k) matters only while the contact sticks.  Compare the rolling phases near
-# each swing end: the reference with the paper's mu_s = 0.15 and with mu_s = mu_k, and the engines
-# with and without their static/kinetic switch.
+# Stiction (mu_s > mu_k) matters only while the contact sticks.  The rolling per swing end (the
+# report's definition: all rolling within the window between the midpoints to the neighbouring swing
+# ends, `metrics.rolling_per_swing_end`), for the reference with both coefficients and with one, and
+# for each engine; then what each stiction switch gives back of the reference's lengthening.
 
 # %%
-def rolling_near_swing_ends(tr, ends=(0.78, 1.55, 2.33), half_window=0.1):
-    """Total rolling time (ms) within +-half_window of each (approximate) swing end."""
-    out = []
-    for te in ends:
-        w = tr.window(te - half_window, te + half_window)
-        dt = np.diff(w.t, append=w.t[-1])
-        out.append(1e3 * float(np.sum(dt[w.phase == "rolling"])))
-    return out
+ends = metrics.pendulum_swing_ends(case, ref["paper"].t, ref["paper"].q2, ref["paper"].q2dot).t
 
 
-rows = [("coulomb, mu_s = 0.15 (paper)", ref["paper"]), ("coulomb, mu_s = mu_k", ref["one mu"])]
-rows += [(label, tr) for label, (tr, _) in engine_runs.items()]
-rolling = {label: rolling_near_swing_ends(tr) for label, tr in rows}
-print(f"{'':30s} rolling time near swing end 1, 2, 3 (ms)   |q2| at swing end 3 (deg)")
-for label, tr in rows:
-    amps = swing_end_amplitudes(tr)
-    print(f"{label:30s} " + "  ".join(f"{x:6.2f}" for x in rolling[label])
-          + f"{'':18s}{amps[2] * DEG if amps.size > 2 else math.nan:8.3f}")
-print()
-gain = np.mean(rolling["coulomb, mu_s = 0.15 (paper)"]) - np.mean(rolling["coulomb, mu_s = mu_k"])
-print(f"stiction lengthens the reference's rolling by {gain:.1f} ms per swing end on average")
-for with_switch, without in (("exudyn-stiction", "exudyn"), ("pymunk-tangent, switch", "pymunk-tangent")):
-    if with_switch in rolling and without in rolling:
-        print(f"{with_switch:24s} lengthens it by {np.mean(rolling[with_switch]) - np.mean(rolling[without]):.1f} ms"
-              f" against {without}")
+def rolling_ms(tr):
+    phases = metrics.phase_runs(tr.t, tr.phase, "rolling", min_samples=metrics.MIN_PHASE_SAMPLES)
+    return 1e3 * metrics.rolling_per_swing_end(ends, phases, tr.t[0])
+
+
+rolling = {REF_LABEL["paper"]: rolling_ms(ref["paper"]), REF_LABEL["one mu"]: rolling_ms(ref["one mu"])}
+rolling.update({label: rolling_ms(tr) for label, (tr, _) in runs.items()})
+lines = ["| | rolling at swing end 1, 2, 3 (ms) | mean (ms) |", "|---|---|---|"]
+for label, x in rolling.items():
+    lines.append(f"| {label} | " + ", ".join(f"{v:.1f}" for v in x) + f" | {np.mean(x):.2f} |")
+say("\n".join(lines))
+gain_ref = float(np.mean(rolling[REF_LABEL["paper"]]) - np.mean(rolling[REF_LABEL["one mu"]]))
+amp_paper = np.abs(metrics.pendulum_swing_ends(case, ref["paper"].t, ref["paper"].q2, ref["paper"].q2dot).q2) * DEG
+amp_one = np.abs(metrics.pendulum_swing_ends(one_mu, ref["one mu"].t, ref["one mu"].q2, ref["one mu"].q2dot).q2) * DEG
+amp_change = float(np.max(np.abs(amp_paper[:3] - amp_one[:3])))
+recovered = {}
+for label in TWO:
+    sibling = SIBLING.get(label)
+    if sibling in rolling:
+        g = float(np.mean(rolling[label]) - np.mean(rolling[sibling]))
+        recovered[label] = dict(sibling=sibling, gain=g, share=100 * g / gain_ref)
+say(f"Stiction lengthens the reference's rolling by {gain_ref:.2f} ms per swing end on average, and changes its swing-end "
+    f"amplitudes by at most {amp_change:.4f} deg.  "
+    + " ".join(f"`{label}` lengthens it by {r['gain']:+.2f} ms against `{r['sibling']}`, {r['share']:.0f} % of the reference's."
+               for label, r in recovered.items()))
+if hold:
+    say(f"On static-hold, which only mu_s can hold (one coefficient slides q1 by {slide:+.2f} deg): " + "; ".join(
+        f"`{label}` " + (f"holds it (q1 moves {1e3 * h['change']:+.3g} mdeg in {T_HOLD:g} s, median slip {h['slip']:.2g} m/s)"
+                         if h["held"] else f"does not hold it (q1 moves {h['change']:+.2f} deg, median slip {h['slip']:.2g} m/s)")
+        for label, h in hold.items() if label in TWO) + ".")
 
 # %% [markdown]
-# * In the reference, lowering mu_s to mu_k **shortens every rolling phase**: the journal breaks
-#   away as soon as the friction it needs reaches mu_k N instead of mu_s N.  The swing amplitude
-#   hardly changes: stiction acts only during the few milliseconds of rolling.
+# * In the reference, lowering mu_s to mu_k **shortens the rolling**: the journal breaks away as soon
+#   as the friction it needs reaches mu_k N instead of mu_s N.  The swing amplitude hardly changes:
+#   stiction acts only during the few milliseconds of rolling.
 # * An engine with one coefficient therefore reproduces the *aligned* reference, not the paper's
 #   contact, and no step size or stiffness can fix that; only a change of the friction law can.
-#   `exudyn-stiction` switches the coefficient after every step and `pymunk-tangent` has the same
-#   switch as an option; the last lines above say how much of the reference's lengthening each
-#   recovers.  Mind that an engine's "rolling" is defined differently: |slip| below a threshold
-#   (eps1 for Exudyn, about 1e-6 m/s for pymunk), where the reference holds the slip at exactly zero.
+#   Each stiction variant switches its coefficient to mu_s after a stuck step; the sentences above
+#   say how much of the reference's lengthening each recovers and whether it holds `static-hold`.
+#   Mind that an engine's "rolling" is its own test of a stuck step (a slip below a threshold, or its
+#   friction strictly inside the cone), where the reference holds the slip at exactly zero, so a
+#   switch can recover less, or more, than the reference's lengthening.
 #
-# With a live kernel, the slider sets the single coefficient mu (mu_s = mu_k = mu) for Exudyn and
-# for the reference, and re-runs both over the first swing end (about half a second each).
+# ## Try it: a single coefficient
+#
+# The single coefficient mu (mu_s = mu_k = mu) for the reference and the one-coefficient engines,
+# around the first swing end.
 
 # %%
 def single_mu(mu=0.13):
-    """Exudyn and the reference with mu_s = mu_k = mu, slip speed and q1 around the first swing end."""
+    """The reference and the installed one-coefficient engines with mu_s = mu_k = mu: q1 and the slip speed."""
     c = load_case("paper", mu_kinetic=mu, mu_static=mu)
     r = simulate("coulomb", c, t_end=1.0)
     shown, labels = [r], [f"coulomb, mu = {mu:.2f}"]
-    e = run("exudyn", c, t_end=1.0)
-    if e is not None:
-        shown.append(e)
-        labels.append(f"exudyn, mu = {mu:.2f}")
-    return plotting.compare(shown, channels=("q1", "slip"), labels=labels, window=(0.72, 0.84), shade=r)
+    for name in ("exudyn", "mujoco", "pymunk-tangent"):
+        if name in runs:
+            shown.append(simulate(name, c, t_end=1.0))
+            labels.append(f"{name}, mu = {mu:.2f}")
+    fig = plotting.compare(shown, channels=("q1", "slip"), labels=labels, window=(0.72, 0.84), shade=r)
+    legend_outside(fig)
+    return fig
 
 
 fig = single_mu(one_mu.mu_kinetic)
 
+# %%
 try:
-    import ipywidgets as widgets
-    from IPython.display import display
+    from ipywidgets import FloatSlider, interact
 except ImportError:
-    widgets = None
+    interact = None
     print("ipywidgets is not installed: no slider (pip install ipywidgets)")
 
-if widgets is not None:
-    mu_slider = widgets.FloatSlider(value=0.13, min=0.05, max=0.4, step=0.01, description="mu", continuous_update=False)
-    out = widgets.Output()
+if interact is not None:
+    def _view(mu):
+        single_mu(mu)
+        plt.show()
 
-    def redraw(change):
-        with out:
-            out.clear_output(wait=True)
-            single_mu(change["new"])
-            plt.show()
+    interact(_view, mu=FloatSlider(value=0.13, min=0.05, max=0.4, step=0.01, description="mu", continuous_update=False))
 
-    mu_slider.observe(redraw, names="value")
-    display(widgets.VBox([mu_slider, out]))
+# %% [markdown]
+# *In a static rendering of this notebook (the docs site, a rendered `.ipynb`) the slider does
+# nothing: there is no kernel behind it.  The figure above is the default, mu = 0.13.*
+#
+# ## Exercises
+#
+# **1.**  The reference's chatter frequency follows from a pendulum of length R - r.  What is it for
+# a journal on a *flat* side of pymunk-ring's polygon, and what does that predict for the ring's
+# chatter?
+#
+# <details><summary>Answer</summary>
+#
+# $f_1 = \frac{1}{2\pi}\sqrt{g(mL^2+J)/((R-r)J)}$ goes to zero as the radius of the surface the
+# journal centre runs on goes to infinity: on a flat side there is no restoring force, and at each
+# corner the inelastic contact (elasticity 0) removes the velocity into the next side.  No chatter is
+# predicted, and none is found: the ring's fast amplitude is a small share of the reference's, and
+# the frequency error its row prints is that of the small remainder, not of a contact mode.
+#
+# </details>
+#
+# **2.**  The default step is 1/40 of the chatter's period.  How many steps per period does an
+# engine take at 4 dt0, and what does the step study say happens there?
+#
+# <details><summary>Answer</summary>
+#
+# 40 / 4 = 10.  The cell below prints dt0 and the chatter period of the reference; at 4 dt0 the frequency
+# error and the amplitude of each engine are printed in the step study (a first-order step is far
+# from converged with ten steps per period), and a rigid contact may lose contact there: the share
+# of samples without contact is printed too.
+#
+# </details>
+#
+# **3.**  A penalty contact of stiffness k carries the load N by sinking N / k into the bore.  With
+# k0 = 1000 N_peak / (R - r), how far does the journal sink under its weight mg, in clearances?
+#
+# <details><summary>Answer</summary>
+#
+# mg / k0 = (R - r) mg / (1000 N_peak), a thousandth of the clearance times mg / N_peak.  N_peak, the
+# load at the bottom of the first swing, is larger than mg (the centripetal load of the swing,
+# [notebook 1](01_journal_bearing_pendulum.py)), so a little less than a thousandth: the cell below
+# prints N_peak and the sinking, as the stiffness study does at k = 1 k0.
+#
+# </details>
+
+# %%
+# checks for the exercises
+print(f"1. pymunk-ring's chatter frequency: {ring_facts['freq_error']:+.0f} % off the reference's" if ring_facts
+      else "1. pymunk-ring is not installed here")
+period = 1 / metrics.mean_frequency(metrics.fast_part(ref['one mu'].q1, 1e-4, f1), 1e-4, sliding_mask(ref['one mu']))
+dt0s = {name: runs[name][0].meta["settings"]["dt"] for name in STEP_ENGINES}
+print(f"2. the reference's chatter period while sliding: {1e3 * period:.2f} ms; "
+      + ", ".join(f"{name} dt0 = {1e3 * d:.2f} ms, {period / (4 * d):.1f} steps per period at 4 dt0" for name, d in dt0s.items()))
+if "exudyn" in runs:
+    n_peak = runs["exudyn"][0].meta["settings"]["contact_stiffness"] * one_mu.clearance / 1000
+    print(f"3. N_peak = {n_peak:.1f} N = {n_peak / one_mu.weight:.2f} mg: sinks {100 * one_mu.weight / n_peak / 1000:.3f} % "
+          f"of the clearance under mg")
 
 # %% [markdown]
 # ## Summary
 
 # %%
-print(f"reference: chatter at {f_ref:.1f} Hz, RMS {rms_ref:.2f} deg at the bottom of the first swing")
-for label, (tr, against) in engine_runs.items():
-    amp, freq, size = errors(tr, against)
-    print(f"{label:24s} default settings: swing-end error {amp:.4f} deg, chatter {freq:+5.1f} % in frequency,"
-          f" {size:5.1f} % in amplitude, {tr.meta['wall_time']:.2f} s wall for {T_END} s")
+if runs:
+    lines = ["| engine | held to | swing-end error (deg) | chatter frequency (%) | chatter amplitude (% of ref.) | failed metrics | wall time (s) |",
+             "|---|---|---|---|---|---|---|"]
+    for label, (tr, against) in runs.items():
+        t = table[label]
+        lines.append(f"| `{label}` | {REF_LABEL[against]} | {abs(t['swing_amplitude_error'].value):.2g} | "
+                     f"{t['q1_sliding_frequency_error'].value:+.2f} | {100 + t['q1_fast_amplitude_error'].value:.0f} | "
+                     f"{len(failed[label])} | {tr.meta['wall_time']:.2f} |")
+    say("\n".join(lines))
+else:
+    print("no engine is installed: the summary has the reference only")
+print(f"reference (coulomb): {ref['one mu'].meta['wall_time']:.2f} s wall for {T_END} s")

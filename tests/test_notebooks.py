@@ -8,7 +8,7 @@ kernels are compiled once before the first notebook (a cold cache costs ~40 s, w
 not the notebooks' time).  Notebook 3 runs a second time with the engine packages hidden,
 to check that it still runs, with a note, where an engine is unavailable.
 
-Each notebook runs once per session (`executed`); notebooks 1, 2 and 4 get one extra cell at the
+Each notebook runs once per session (`executed`); each gets one extra cell at the
 end, a *probe* that prints, as JSON, the values their text quotes or argues from (the notebook's
 own variables), and the ``test_*_text`` tests check every statement of the Markdown against them:
 a statement the outputs contradict fails here.
@@ -38,7 +38,7 @@ NOTEBOOKS = sorted((ROOT / "notebooks").glob("[0-9][0-9]_*.py"))
 KERNEL = "bearing-crosscheck-tests"
 CELL_TIMEOUT = 120  # s per cell
 BUDGET = 120  # s per notebook: twice the one-minute target, so a loaded CI machine does not fail it
-ENGINE_PACKAGES = ("exudyn", "pymunk")
+ENGINE_PACKAGES = ("exudyn", "pymunk", "mujoco")
 
 
 @pytest.fixture(scope="session")
@@ -184,6 +184,22 @@ PROBES = {
         formula_deviation=formula_deviation, periods=periods, period_slopes=period_slopes, roll_slopes=roll_slopes,
         f_bottom_paper=sweep["paper", CLEARANCES[0]]["f_bottom"], load_paper=sweep["paper", CLEARANCES[0]]["load"] / paper.weight,
         mean_paper=mean_paper, mean_wide=mean_wide, back_formula=back_formula[before], back_measured=rolls["q1_back"][before])""",
+    "03": """dict(
+        names=NAMES, against={l: a for l, (t, a) in runs.items()}, failed=failed,
+        amp_passed={l: table[l]["swing_amplitude_error"].passed for l in table},
+        ring=ring_facts, finer={str(k): v for k, v in finer.items()},
+        per_half=per_half, decay={l: [list(x) for x in d] for l, d in decay.items()}, loss_per_half=loss_per_half,
+        half=HALF, win=WIN, window=WINDOW, ref_windows=chatter_rms(ref["one mu"], WIN, sliding_mask(ref["one mu"])),
+        study={f"{n} {f}": v for (n, f), v in study.items()}, trend=trend,
+        stiffness={str(f): {k: v for k, v in x.items() if k != "tr"} for f, x in stiffness.items()},
+        bounce={p: {k: v for k, v in x.items() if k != "tr"} for p, x in bounce.items()},
+        bounce_ref_max=globals().get("bounce_ref_max"),
+        hold={l: {k: v for k, v in x.items() if k != "tr"} for l, x in hold.items()}, slide=slide, kinetic_angle=kinetic_angle,
+        hold_ref_end={a: float(r.q1[-1] * DEG) for a, r in hold_ref.items()},
+        hold_ref_slip=float(np.max(np.abs(hold_ref["paper"].slip))),
+        rolling=rolling, gain_ref=gain_ref, recovered=recovered, amp_change=amp_change, two=TWO,
+        period=period, dt0s=dt0s, n_peak=globals().get("n_peak"), mg=one_mu.weight,
+        ref_slow_peak=float(np.max(metrics.slow_part(ref["one mu"].normal_force, 1e-4, f1)[(ref["one mu"].t > 0.1) & (ref["one mu"].t < HALF[1] - 0.1)])))""",
 }
 
 
@@ -214,12 +230,21 @@ def test_notebook_runs(path: Path, executed, record_property) -> None:
 
 
 def test_engine_notebook_without_engines(kernel_dir: Path, warm_numba: None, hidden_engines: Path) -> None:
+    """Notebook 3 with every engine package hidden: each engine says it is skipped, each engine figure says
+    it is not drawn (no blank figures), and only the reference's slider figure is drawn."""
+    import engines
+
     path = next(p for p in NOTEBOOKS if p.name.startswith("03_"))
     nb, _ = execute(path, kernel_dir, extra_path=(hidden_engines,))
     out = texts(nb)
-    for engine in ("exudyn", "exudyn-stiction", "pymunk-ring", "pymunk-tangent"):
+    for engine in engines.names():
         assert f"{engine}: not available" in out, out[:2000]
     assert "No engine is installed here" in out
+    notes = re.findall(r"\[(.+?) not drawn: ", out)
+    for figure in ("q2 - q2_ref", "first swing end against", "pymunk-ring's q1 and N", "chatter per window",
+                   "Exudyn's stiffness study", "the work-precision plot", "MuJoCo's bounce and creep"):
+        assert any(n.startswith(figure) for n in notes), (figure, notes)
+    assert images(nb) == 1, "only the slider's default figure (the reference alone) is drawn without engines"
 
 
 def test_kernel_is_this_interpreter(kernel_dir: Path) -> None:
@@ -230,7 +255,7 @@ def test_kernel_is_this_interpreter(kernel_dir: Path) -> None:
 
 
 # --------------------------------------------------------------------------- what the text says
-TEACHING = ("01", "02", "04")
+TEACHING = ("01", "02", "03", "04")
 
 
 @pytest.mark.parametrize("prefix", TEACHING)
@@ -410,3 +435,73 @@ def test_clearance_text(executed) -> None:
     assert max(v["back_measured"]) / max(v["back_formula"]) - 1 < 0.15
     # the table's mean is the report's quantity (metrics.motion_summary over 15 s)
     assert "motion_summary" in markdown(nb)
+
+
+#: Every number notebook 3's Markdown may contain: the case (mu_k, mu_s, the hold's 0.14), the run (2.5 s, the
+#: report's 15 s, 40 ms windows), the definitions (the 0.1 deg requirement, 1/40 of a period, k0 = 1000 N_peak/(R - r),
+#: 4 f1, f1/5, 360 deg, 2, 4, 8 times, 100 %) and the paper's reference.  A measured number belongs in the outputs
+#: (the engines' defaults change): one written into the text fails here.
+ENGINE_TEXT_NUMBERS = {"0", "1", "2", "3", "4", "5", "8", "10", "15", "17", "40", "100", "360", "1000", "1994",
+                       "0.1", "0.13", "0.14", "0.15", "2.5"}
+
+
+def test_engines_text(executed) -> None:
+    """Notebook 3: no measured number in its Markdown (every one is printed from the outputs), and every
+    statement of the Markdown against the outputs."""
+    import engines
+
+    nb, _ = executed(notebook("03"))
+    v, text = probed(nb), markdown(nb)
+    numbers = set(re.findall(r"(?<![\w.])\d+(?:\.\d+)?", re.sub(r"\[[^\]]*\]\([^)]*\)", "", text)))
+    assert numbers <= ENGINE_TEXT_NUMBERS, numbers - ENGINE_TEXT_NUMBERS
+    # every registered engine runs (all are installed where this runs), each against the reference it can represent
+    assert set(v["names"]) == set(engines.names()) and set(v["names"]) <= set(v["against"])
+    for label, against in v["against"].items():
+        assert against == ("paper" if "stiction" in label or "switch" in label else "one mu"), label
+    assert all(v["amp_passed"].values()), "every engine passes the swing amplitudes"
+    # pymunk-ring: passes the swing amplitudes, fails the chatter and N; the chatter is gone, N spikes at the corners,
+    # its slow N above the reference's; a finer polygon shrinks the spikes and does not bring the chatter back
+    ring = v["ring"]
+    assert {"q1_sliding_frequency_error", "normal_force_range_error"} <= set(v["failed"]["pymunk-ring"]) <= {
+        "q1_sliding_frequency_error", "q1_fast_amplitude_error", "normal_force_range_error", "normal_force_hf_rms_error"}
+    assert ring["freq_error"] < -30 and ring["amplitude"] < 20
+    assert ring["spike_corner"] > 3 * ring["spike_elsewhere"] and ring["slow_max_ring"] > ring["slow_max_ref"]
+    finer = [v["finer"][k] for k in sorted(v["finer"], key=int)]
+    assert all(b["hf"] < a["hf"] for a, b in itertools.pairwise(finer))
+    assert all(f["freq"] < -30 and f["size"] < 20 for f in finer)
+    # the reference's chatter: largest near the swing ends, smallest at the bottom of the swing (the middle third)
+    half, centre, rms = v["half"], [w + v["window"] / 2 for w in v["win"][:-1]], v["ref_windows"]
+    for a, b in zip(half[:-1], half[1:]):
+        inside = [(c, x) for c, x in zip(centre, rms) if a < c < b and math.isfinite(x)]
+        c_min, x_min = min(inside, key=lambda cx: cx[1])
+        assert a + (b - a) / 3 < c_min < b - (b - a) / 3, (a, b, c_min)
+        assert inside[0][1] > 1.05 * x_min and inside[-1][1] > 1.05 * x_min
+    # the step study: swing ends far below 0.1 deg at every step; the chatter converges as the step shrinks;
+    # a coarse step can lose contact
+    for name, t in v["trend"].items():
+        assert t["amp_max"] < 0.1 and abs(t["freq_fine"]) < abs(t["freq_coarse"]), name
+        assert abs(t["size_fine"] - 100) < abs(t["size_coarse"] - 100), name
+    assert any(t["lost_coarse"] > 0 for t in v["trend"].values())
+    # stiffness: the stiffer contact is closer to the reference; k0 sinks a thousandth of the clearance under the
+    # bottom's load, a little less under mg (exercise 3), N_peak the load at the bottom of the first swing
+    soft, stiff = v["stiffness"]["0.2"], v["stiffness"]["10.0"]
+    assert abs(stiff["freq"]) < abs(soft["freq"]) and abs(stiff["size"] - 100) < abs(soft["size"] - 100)
+    assert v["n_peak"] > v["mg"] and v["stiffness"]["1.0"]["sink"] < 0.1
+    assert abs(v["n_peak"] / v["ref_slow_peak"] - 1) < 0.05
+    # exercise 2: the default step is 1/40 of the chatter's period
+    assert all(35 < v["period"] / dt0 < 45 for dt0 in v["dt0s"].values())
+    # MuJoCo: the defaults keep contact, the stock and stiff presets bounce for short losses, N above the reference's
+    b = v["bounce"]
+    assert b["expert"]["share"] == 0 and b["stock"]["share"] > 0 and b["stiff"]["share"] > 0
+    assert b["stock"]["longest"] <= 1.0
+    assert b["stock"]["n_max"] > v["bounce_ref_max"] and b["stiff"]["n_max"] > v["bounce_ref_max"]
+    # static-hold: one coefficient slides to the kinetic friction angle like the aligned reference; the stiction
+    # variant holds it and creeps; the reference's held contact does not slip at all
+    h = v["hold"]
+    assert not h["mujoco"]["held"] and abs(h["mujoco"]["change"] - v["slide"]) < 0.05
+    assert abs(v["hold_ref_end"]["one mu"] - v["kinetic_angle"]) < 0.1
+    assert h["mujoco-stiction"]["held"] and h["mujoco-stiction"]["slip"] > 0 and v["hold_ref_slip"] == 0
+    # stiction: mu_s lengthens every rolling phase of the reference, and hardly changes the swing
+    paper, one = v["rolling"]["coulomb, mu_s = 0.15 (paper)"], v["rolling"]["coulomb, mu_s = mu_k"]
+    assert all(a > b for a, b in zip(paper, one)) and v["gain_ref"] > 0 and v["amp_change"] < 0.01
+    assert set(v["recovered"]) == set(v["two"]), "each stiction variant is measured against its one-coefficient engine"
