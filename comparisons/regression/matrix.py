@@ -45,7 +45,7 @@ from .record import EnginePlan, baseline_document, failure_text, plan_engines, r
 
 
 def adapters_for(package: str) -> list[str]:
-    """The registered engines whose adapters need the distribution `package` (``pymunk`` -> pymunk-ring, pymunk-tangent)."""
+    """The registered engines whose adapters need the distribution `package` (``pymunk`` -> pymunk-ring, pymunk-stiction, pymunk-tangent)."""
     return [name for name in registry.engine_names() if registry.distribution(name) == package]
 
 

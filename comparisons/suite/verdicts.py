@@ -159,7 +159,11 @@ def _hold_words(case: Case, pair: PairResult) -> str:
     if pair.kind != "engine":
         return words
     mus = (pair.aligned_case or case).mu_static
-    return (words + f"; the load needs |F|/N = {abs(math.tan(case.q1_initial)):.3g}, the engine's contact holds up to "
+    needs = abs(math.tan(case.q1_initial))
+    if needs <= mus and tr.meta.get("capabilities", {}).get("regularized_friction"):
+        return (words + f"; the load needs |F|/N = {needs:.3g}, within mu = {mus:.3g}, but the engine's friction is "
+                "regularized (proportional to the slip below a slip speed), so a held load creeps")
+    return (words + f"; the load needs |F|/N = {needs:.3g}, the engine's contact holds up to "
             f"mu = {mus:.3g}" + (" (one friction coefficient)" if pair.case_changes else ""))
 
 

@@ -3,7 +3,9 @@
 For each engine, on a case (the paper case by default): the expert setup (the engine's defaults) and each of its other
 presets (e.g. ``stock``, what a user who does not tune runs) as base rows; then each setting of
 `SWEEPS` over its meaningful range, one at a time from the expert setup (every other setting at its
-default, plus the sweep's fixed companions, e.g. dt = 5e-5 s for the N read-out).  Every run is on
+default, plus the sweep's fixed companions, e.g. dt = 5e-5 s for the N read-out).  A companion ``case``
+runs the sweep on another built-in case (e.g. ``{"case": "static-hold"}``: whether a load is held), for
+that case's ``[run] t_end`` against its own reference; its values then include the default.  Every run is on
 the engine's aligned case (the overrides put in the case's ``[engines.<name>]`` table, as a case file
 would), for ``t_end`` seconds, and compared with the Coulomb reference re-run on that aligned case by
 `comparisons.metrics.compare_pair`: every metric of its catalogue with its tolerance.  The runs last
@@ -35,8 +37,8 @@ engine, schema 1:
      "versions": {"bearing-crosscheck": ..., "pymunk": ..., ...},   # the engine's versions()
      "moved_threshold": 0.1,
      "rows": [{"setting": "preset" | a setting, "value": ..., "preset": "expert",
-               "with": {companion: value},                      # fixed for the whole sweep
-               "overrides": {setting: value, **with},           # {} for the expert row
+               "with": {companion: value},                      # fixed for the whole sweep ("case": another case)
+               "overrides": {setting: value, **with},           # {} for the expert row (without "case")
                "status": "ok" | "failed", "message": "" | the failure (one line),
                "metrics": {name: {"value": v | null, "tolerance": t | null, "passed": true | false | null}},
                "failed": [metric names] (["run"] for a failed run),
@@ -86,7 +88,11 @@ RESULTS = ROOT / "reports" / "sensitivity"
 Sweep = tuple[str, list, dict]
 
 
-def _pymunk(case: Case, ring: bool) -> list[Sweep]:
+#: The case that asks whether a load is held (a sweep's companion ``case``).
+HOLD = {"case": "static-hold"}
+
+
+def _pymunk(case: Case, ring: bool, stiction: bool = False) -> list[Sweep]:
     c, per_step_dt = case.clearance, 1e-3 * case.gravity * 1e-4
     sweeps = [
         ("dt", [2e-5, 5e-5, 2e-4, 4e-4], {}),
@@ -97,11 +103,16 @@ def _pymunk(case: Case, ring: bool) -> list[Sweep]:
         ("collision_bias_time", [0.0] + [-1e-4 / math.log1p(-f) for f in (0.02, 0.005, 0.001)], {}),
         ("stick_speed", [0.1 * per_step_dt, 10 * per_step_dt], {}),
         ("normal_readout", ["sample", "last"], {"dt": 5e-5}),
+        # Chipmunk's stock defaults with only their one length, the pixel-scale slop, scaled to the expert's
+        ("collision_slop", [1e-3 * c], {"preset": "stock"}),
     ]
     if ring:
         return sweeps + [("segments", [32, 128, 256], {})]
     # where the impulse alternates from step to step (elasticity 1), the read-out decides N
-    return sweeps + [("normal_readout", ["sample", "last"], {"dt": 5e-5, "elasticity": 1.0}), ("static_kinetic_switch", [True], {})]
+    sweeps += [("normal_readout", ["sample", "last"], {"dt": 5e-5, "elasticity": 1.0}),
+               ("static_kinetic_switch", [not stiction], {}),
+               ("static_kinetic_switch", [False, True], HOLD)]
+    return sweeps
 
 
 def _exudyn(case: Case, stiction: bool) -> list[Sweep]:
@@ -110,11 +121,13 @@ def _exudyn(case: Case, stiction: bool) -> list[Sweep]:
         ("dt", [2.5e-5, 5e-5, 2e-4, 4e-4], {}),
         ("contact_stiffness", [f * mgc for f in (10, 30, 100, 300, 1000, 3000, 10000)], {}),
         ("damping_ratio", [0.0, 0.1, 0.3, 0.5, 2.0], {}),
-        ("friction_zone", [0.1 * eps, 0.3 * eps, 3 * eps, 10 * eps, 1e-3], {}),
+        # the default is 0.01 eps_roll (`engines.exudyn_adapter._friction_zone`); 1e-3 m/s is Exudyn's own
+        ("friction_zone", [1e-3 * eps, 0.1 * eps, 0.3 * eps, eps, 3 * eps, 10 * eps, 1e-3], {}),
+        ("friction_zone", [1e-3 * eps, 1e-2 * eps, 0.1 * eps, eps], HOLD),
         ("spectral_radius", [0.5, 0.7, 1.0], {}),
         ("discontinuous_ignore_max_iterations", [True], {}),
     ]
-    return sweeps + ([("friction_model", ["bristle"], {})] if stiction else [])
+    return sweeps + ([("friction_model", ["bristle"], {}), ("friction_model", ["switch", "bristle"], HOLD)] if stiction else [])
 
 
 def _mujoco(case: Case, stiction: bool) -> list[Sweep]:
@@ -143,6 +156,7 @@ def _mujoco(case: Case, stiction: bool) -> list[Sweep]:
             ("normal_force_estimate", ["previous", "extrapolated"], {"friction_model": "frictionloss"}),
             ("tendon_solimpfriction_dmin", [0.9, 0.99], {"friction_model": "frictionloss"}),
             ("dt", [5e-5, 1e-5], {"friction_model": "frictionloss"}),
+            ("noslip_iterations", [0, 3], HOLD),
         ]
     return sweeps + [
         ("solimp_dmax", [1e-4, 1e-2, 0.1, 0.9], {"solreffriction_timeconst": 2 * dt / 1e-3}),
@@ -160,6 +174,7 @@ def _mujoco(case: Case, stiction: bool) -> list[Sweep]:
 SWEEPS: dict[str, Callable[[Case], list[Sweep]]] = {
     "pymunk-tangent": lambda case: _pymunk(case, ring=False),
     "pymunk-ring": lambda case: _pymunk(case, ring=True),
+    "pymunk-stiction": lambda case: _pymunk(case, ring=False, stiction=True),
     "exudyn": lambda case: _exudyn(case, stiction=False),
     "exudyn-stiction": lambda case: _exudyn(case, stiction=True),
     "mujoco": lambda case: _mujoco(case, stiction=False),
@@ -173,7 +188,8 @@ def plan(engine: Any, case: Case, presets_only: bool) -> list[tuple[str, Any, di
     rows = [("preset", p, {}, {} if p == "expert" else {"preset": p}) for p in names]
     if not presets_only:
         for setting, values, companions in SWEEPS.get(engine.name, lambda case: [])(case):
-            rows += [(setting, v, companions, {setting: v, **companions}) for v in values]
+            rows += [(setting, v, companions, {setting: v, **{k: x for k, x in companions.items() if k != "case"}})
+                     for v in values]
     return rows
 
 
@@ -203,6 +219,9 @@ def run_row(name: str, case: Case, t_end: float, options: dict, setting: str, va
     row = {"setting": setting, "value": value, "preset": overrides.get("preset", "expert"), "with": companions,
            "overrides": overrides}
     t0 = time.perf_counter()
+    if "case" in companions:  # the sweep runs on another case, for its own t_end, against its own reference
+        other = companions["case"]
+        case, t_end, options = load_case(other), load_run(other).t_end or t_end, load_run(other).reference
     try:
         table = case.with_values(engines={**case.engines, name: {**case.engines.get(name, {}), **overrides}})
         aligned = engine.aligned_case(table)

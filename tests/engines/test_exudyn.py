@@ -20,6 +20,7 @@ pytest.importorskip("exudyn")
 from analytic.case import PAPER_SI, Case  # noqa: E402
 from analytic.errors import CaseError, SimulationError  # noqa: E402
 from comparisons.cli import main  # noqa: E402
+from comparisons.units import load_case  # noqa: E402
 from comparisons.metrics import compare_pair  # noqa: E402
 import engines  # noqa: E402
 from engines import exudyn_adapter  # noqa: E402
@@ -197,7 +198,9 @@ def test_alignment():
 
 def test_settings_from_the_case_table_and_keywords():
     defaults = ExudynHollowSphere().default_settings(CASE)
-    assert defaults["dt"] == pytest.approx(1e-4) and defaults["friction_zone"] == CASE.eps_roll
+    # v_reg: q2 creeps at ~v_reg / r, at most 0.1 deg over long-run's 19 s hold -> 0.018 eps_roll, a decade down
+    assert defaults["dt"] == pytest.approx(1e-4) and defaults["friction_zone"] == pytest.approx(0.01 * CASE.eps_roll)
+    assert 0.1 * math.radians(0.1) * CASE.journal_radius / 19 < defaults["friction_zone"] <= math.radians(0.1) * CASE.journal_radius / 19
     assert defaults["preset"] == "expert" and defaults["damping_ratio"] == 1.0
     case = CASE.with_values(engines={"exudyn": {"dt": 5e-5, "spectral_radius": 0.8}})
     tr = ExudynHollowSphere().simulate(case, 0.01, spectral_radius=0.7)
@@ -232,10 +235,11 @@ def test_unconverged_contact_iterations_are_not_accepted():
     # (error 37 and 4.3 N against the goal of 1 N); accepted after Exudyn's five iterations (its
     # default), the step kicks the journal off the wall (N = -5.6 N); refused, the step is taken
     # again shorter.  (A rare event that depends on the last bits: the case file's paper case,
-    # 1 ulp apart in the weight, meets none in 15 s.)
+    # 1 ulp apart in the weight, meets none in 15 s; found at friction_zone = eps_roll, the default
+    # before it was derived from the hold tolerance, and pinned there.)
     case, engine = CASE.with_values(mu_static=CASE.mu_kinetic), ExudynHollowSphere()
-    accepted = engine.simulate(case, 3.1, discontinuous_ignore_max_iterations=True)
-    refused = engine.simulate(case, 3.1)
+    accepted = engine.simulate(case, 3.1, discontinuous_ignore_max_iterations=True, friction_zone=case.eps_roll)
+    refused = engine.simulate(case, 3.1, friction_zone=case.eps_roll)
     assert [e for e in accepted.meta["events"] if e["kind"] == "contact_lost"][0]["t"] == pytest.approx(3.0973, abs=2e-4)
     assert np.min(refused.normal_force[refused.t > 0.02]) > 25.0
 
@@ -277,7 +281,7 @@ def test_meta_grid_and_coarser_sampling():
     assert np.allclose(coarse.q1, fine.q1[::10], rtol=0, atol=1e-12)  # the same steps, every 10th
     assert fine.meta["versions"]["exudyn"] == importlib.metadata.version("exudyn")
     assert fine.meta["versions"]["numpy"] == np.__version__
-    assert fine.meta["stick_threshold"] == CASE.eps_roll and fine.meta["alignment"] == ExudynStiction().alignment_notes(CASE)
+    assert fine.meta["stick_threshold"] == pytest.approx(0.01 * CASE.eps_roll) and fine.meta["alignment"] == ExudynStiction().alignment_notes(CASE)
     assert "stick spring" in ExudynStiction().simulate(CASE, 0.01, friction_model="bristle").meta["alignment"][0]
 
 
@@ -325,3 +329,30 @@ def test_quiet_no_files_and_progress(tmp_path, monkeypatch, capfd):
     assert capfd.readouterr() == ("", "")
     assert len(calls) >= 50 and calls[-1][0] == pytest.approx(0.05, abs=1e-3) and all(b == 0.05 for _, b in calls)
     assert all(math.isfinite(t) for t, _ in calls) and [t for t, _ in calls] == sorted(t for t, _ in calls)
+
+
+def test_a_stuck_start_is_solved_as_rolling_and_the_bristle_holds_the_load():
+    # static-hold needs |F|/N = tan q1 = 0.14: within mu_s = 0.15 the start is rolling, N(0) = m g cos q1
+    # (the contact force vertical through B*); with one coefficient (0.13) it slides, N(0) = 43.49 N
+    hold = load_case("static-hold")
+    held = hold.weight * math.cos(hold.q1_initial)
+    p = ExudynStiction().aligned_parameters(hold)
+    assert p["initial_stuck"] == 1.0 and p["initial_normal_force"] == pytest.approx(held, rel=1e-12)
+    assert p["initial_friction"] == pytest.approx(held * math.tan(hold.q1_initial), rel=1e-9)
+    one = ExudynHollowSphere()
+    q = one.aligned_parameters(one.aligned_case(hold))
+    assert q["initial_stuck"] == 0.0 and q["initial_normal_force"] == pytest.approx(43.494, abs=1e-3)
+    assert ExudynStiction().aligned_parameters(CASE)["initial_stuck"] == 0.0  # the paper case starts sliding
+    # the bristle starts deflected by F0 / k_t: nothing moves (before: N 40.7-46.7 N in the first 5 ms)
+    tr = ExudynStiction().simulate(hold, 0.2, friction_model="bristle")
+    assert np.ptp(tr.normal_force) < 1e-6 * held and np.max(np.abs(tr.q2 - tr.q2[0])) < 1e-12
+    assert not tr.meta["capabilities"]["regularized_friction"]
+
+
+def test_the_switch_is_regularized_and_creeps_under_a_held_load():
+    # the switch only steepens the regularized law: a load within mu_s N creeps (static-hold, 5 s: 0.06 deg
+    # at the default v_reg; 0.38 deg at v_reg = eps_roll); the capabilities say so
+    hold = load_case("static-hold")
+    tr = ExudynStiction().simulate(hold, 1.0)
+    assert tr.meta["capabilities"]["regularized_friction"] and tr.meta["capabilities"]["static_and_kinetic_friction"]
+    assert math.degrees(np.max(np.abs(tr.q2 - tr.q2[0]))) > 0.01

@@ -221,6 +221,13 @@ def test_alignment_notes_and_capabilities():
     assert "pyramidal" in stock and "qpos0" in stock
     assert "switch" in " ".join(stiction.alignment_notes(CASE)) and "not represented" not in " ".join(stiction.alignment_notes(CASE))
     assert "probe solve" in " ".join(stiction.alignment_notes(CASE, friction_model="frictionloss"))
+    # the contact label describes the settings in force: the expert's small impedance d = 1e-3 makes the normal
+    # a penalty spring (R_n = 1000 A_nn); MuJoCo's stock d ~ 0.9 leaves it mostly a constraint.  The friction is
+    # regularized either way (NoSlip leaves the creep as it is here), and the notes say NoSlip was considered
+    expert, stock = (native.run_capabilities(resolve_settings(native, CASE, o)) for o in ({}, {"preset": "stock"}))
+    assert (expert.contact, stock.contact) == ("penalty", "soft-constraint") and expert.regularized_friction
+    assert "no true stick" not in notes and "NoSlip" in notes and "penalty-like" in notes
+    assert "a soft constraint" in " ".join(native.alignment_notes(CASE, preset="stock"))
 
 
 def test_settings_and_meta():

@@ -20,9 +20,10 @@ from analytic.case import PAPER_SI, Case  # noqa: E402
 from analytic.errors import CaseError, SimulationError  # noqa: E402
 from comparisons.cli import main  # noqa: E402
 from comparisons.metrics import compare_pair  # noqa: E402
+from comparisons.units import load_case  # noqa: E402
 import engines  # noqa: E402
 from engines.base import resolve_settings  # noqa: E402
-from engines.pymunk_adapter import PymunkRing, PymunkTangent  # noqa: E402
+from engines.pymunk_adapter import PymunkRing, PymunkStiction, PymunkTangent  # noqa: E402
 
 from tests.engines.swing_metrics import amplitude_errors, runs_against_reference, slow_q1_error, sliding_q1_frequencies, sticking_at_swing_ends  # noqa: E402
 
@@ -31,7 +32,7 @@ T_END = 10.0
 RUNS = {
     "ring": (PymunkRing, {}),
     "tangent": (PymunkTangent, {}),
-    "tangent-switch": (PymunkTangent, {"static_kinetic_switch": True}),
+    "tangent-switch": (PymunkStiction, {}),  # pymunk-stiction: the tangent with the switch on
 }
 
 
@@ -192,10 +193,11 @@ def test_collision_bias_time():
 
 
 def test_stock_preset_runs_and_is_recorded():
-    # Chipmunk's defaults: a slop of 0.1 m (2000 clearances) lets the journal sink through the
-    # bore, which the contact-loss guard reports (at 0.388 s); explicit settings override the
-    # preset, and the run records it with every setting
-    with pytest.raises(SimulationError, match="through the bore.*t = 0.38"):
+    # Chipmunk's defaults in SI metres: a slop of 0.1 m (1970 clearances, a pixel-scale default) lets
+    # the journal sink through the bore, which the contact-loss guard reports (at 0.388 s) and names
+    # as the unit-scale effect it is; explicit settings override the preset, and the run records it
+    # with every setting
+    with pytest.raises(SimulationError, match="through the bore.*t = 0.38.*1.97e\\+03 clearances.*pixel scale"):
         PymunkTangent().simulate(CASE, 0.5, preset="stock")
     tr = PymunkRing().simulate(CASE, 0.01, preset="stock", collision_slop=1e-3 * CASE.clearance)
     settings = tr.meta["settings"]
@@ -328,3 +330,22 @@ def test_blow_up_is_a_one_line_simulation_error():
     with pytest.raises(SimulationError) as info:
         PymunkTangent().simulate(CASE, 2.0, sample_dt=1e-3, dt=1e-3)
     assert str(info.value).startswith("pymunk-tangent: ") and "\n" not in str(info.value)
+
+
+def test_pymunk_stiction_is_the_tangent_with_the_switch_and_holds_a_load_exactly():
+    # registered, two coefficients, everything else pymunk-tangent's
+    stiction, tangent = engines.entry_points()["pymunk-stiction"].load()(), PymunkTangent()
+    assert isinstance(stiction, PymunkStiction) and stiction.capabilities.static_and_kinetic_friction
+    assert stiction.aligned_case(CASE) is CASE and stiction.aligned_case(CASE, static_kinetic_switch=False).mu_static == CASE.mu_kinetic
+    s, t = resolve_settings(stiction, CASE), resolve_settings(tangent, CASE)
+    assert s.pop("static_kinetic_switch") and not t.pop("static_kinetic_switch") and s == t
+    a = stiction.simulate(CASE, 0.05)
+    b = tangent.simulate(CASE, 0.05, static_kinetic_switch=True)
+    assert np.array_equal(a.q1, b.q1) and np.array_equal(a.normal_force, b.normal_force)
+    # static-hold (|F|/N = 0.14 < mu_s = 0.15): Chipmunk's rigid contact clamps the accumulated friction
+    # impulse, so the stuck journal does not creep at all (measured over 5 s: q2 1.6e-8 deg, slip 6e-17
+    # m/s median); allowed: 1e-6 deg, far below the 0.1 deg requirement, far above the round-off
+    hold = load_case("static-hold")
+    tr = stiction.simulate(hold, 1.0)
+    assert np.all(tr.phase == "rolling") and math.degrees(np.max(np.abs(tr.q2 - tr.q2[0]))) < 1e-6
+    assert not tr.meta["capabilities"]["regularized_friction"]
