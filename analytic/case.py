@@ -8,6 +8,8 @@ boundary and then builds a `Case`; this module only checks physical consistency.
 >>> case = Case(**{**PAPER_SI, "name": "demo"})
 >>> round(case.clearance * 1000, 4)   # 0.002 in, in mm
 0.0508
+>>> list(MEANINGS) == list(DIMENSIONS)   # every case key has its one-line meaning
+True
 """
 
 from __future__ import annotations
@@ -45,6 +47,33 @@ DIMENSIONS: Mapping[str, tuple[str, str]] = MappingProxyType(
         "q2_initial": ("", "rad"),
         "q1dot_initial": ("1/[time]", "rad/s"),
         "q2dot_initial": ("1/[time]", "rad/s"),
+    }
+)
+
+#: What every case key means, one line each, in the paper's symbols (Fig. 1; analytic/EQUATIONS.md).
+#: Same keys as `DIMENSIONS`; the documentation's table of case keys is generated from both.
+MEANINGS: Mapping[str, str] = MappingProxyType(
+    {
+        "journal_radius": "r, the radius of the journal (the pendulum's shaft)",
+        "bearing_radius": "R, the radius of the bearing's bore; R - r is the radial clearance (R > r)",
+        "arm_length": "L, from the journal centre O' to the pendulum's mass centre B* (0: a balanced rotor)",
+        "weight": "m g, the pendulum's weight (its mass is weight / gravity)",
+        "gravity": "g, the acceleration of gravity",
+        "centroidal_inertia": "J, the pendulum's moment of inertia about its mass centre B*",
+        "mu_kinetic": "mu_k, the kinetic (sliding) friction coefficient (Eqs. 1-4 and 9)",
+        "mu_static": "mu_s, the static friction coefficient of the rolling test (Eqs. 7-8; mu_s >= mu_k)",
+        "eps_roll": "eps1 of Eq. 5: the slip speed |(R - r) q1' + r q2'| below which sliding ends and rolling may start",
+        "eps_slip": "eps2 of Eq. 10: the slip speed that ends the stick-to-slip transition (eps2 > eps1)",
+        "dahl_stiffness": "gamma of Dahl's law (Eq. 12): the friction torque's slope against q at zero torque",
+        "dahl_saturation_torque": "tau_s of Dahl's law (Eq. 12): the friction torque it approaches",
+        "viscous_coefficient": "c of the linear viscous model (Eq. 17): friction torque c q'",
+        "viscous_exponent": "k of the power law (Eq. 15), 0 < k <= 1 (the paper: 0.7 < k < 1)",
+        "bearing_width": "w of Eq. 15, the bearing's width (not given in the paper)",
+        "lubricant_viscosity": "eta of Eq. 15, the lubricant's dynamic viscosity",
+        "q1_initial": "q1 at t = 0: the direction of the contact point from the bearing centre, from the downward vertical",
+        "q2_initial": "q2 at t = 0: the pendulum's angle (O' to B*) from the downward vertical",
+        "q1dot_initial": "q1' at t = 0, the contact point's angular speed",
+        "q2dot_initial": "q2' at t = 0, the pendulum's angular speed",
     }
 )
 
