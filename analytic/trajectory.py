@@ -84,7 +84,7 @@ class Trajectory:
             if arr.ndim != 1 or arr.shape[0] != n:
                 raise ValueError(f"Trajectory.{name}: expected shape ({n},), got {arr.shape}")
             object.__setattr__(self, name, arr)
-        phase = np.asarray(self.phase).astype("<U10")
+        phase = np.asarray(self.phase).astype("<U10", copy=False)
         if phase.shape != (n,):
             raise ValueError(f"Trajectory.phase: expected shape ({n},), got {phase.shape}")
         runs = phase[np.concatenate([[True], phase[1:] != phase[:-1]])] if n > 0 else phase
@@ -251,7 +251,9 @@ def uniform_grid(t_end: float, dt: float) -> np.ndarray:
     n = int(math.floor(t_end / dt + 1e-9))
     if n > 20_000_000:
         raise CaseError("sample_dt", f"{n} samples is too many for t_end = {t_end:g} s; use a coarser sampling")
-    return np.arange(n + 1) * dt
+    grid = np.arange(n + 1, dtype=float)
+    grid *= dt
+    return grid
 
 
 def json_ready(obj: Any, digits: int | None = None) -> Any:

@@ -53,15 +53,12 @@ def events(t, y, p, g):
 
 
 @njit(cache=True)
-def _loads(q, qd, qdd, m, L, g):
-    out = np.empty(q.size)
-    for i in range(q.size):
-        out[i] = pin_load(q[i], qd[i], qdd[i], m, L, g)
-    return out
-
-
 def outputs(y, p):
     """(bearing load |R| of Eq. 13, friction torque on the pendulum) per sample."""
-    qdd = (-p[1] * np.sin(y[:, 0]) - y[:, 2]) / p[0]
-    return _loads(y[:, 0], y[:, 1], qdd, p[4], p[5], p[6]), -y[:, 2]
-
+    load = np.empty(y.shape[0])
+    torque = np.empty(y.shape[0])
+    for i in range(y.shape[0]):
+        q, qd, tau = y[i, 0], y[i, 1], y[i, 2]
+        load[i] = pin_load(q, qd, rhs_values(q, qd, tau, p)[0], p[4], p[5], p[6])
+        torque[i] = -tau
+    return load, torque

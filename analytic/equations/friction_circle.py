@@ -62,19 +62,16 @@ def events(t, y, p, g):
 
 
 @njit(cache=True)
-def loads(y, p):
+def outputs(y, p):
+    """(bearing load |R| of Eq. 13, friction torque on the pendulum) per sample."""
     load = np.empty(y.shape[0])
+    torque = np.empty(y.shape[0])
     pp = p.copy()
     for i in range(y.shape[0]):
         pp[6] = np.sign(y[i, 1])
         load[i] = pin_load(y[i, 0], y[i, 1], accel(y[i, 0], y[i, 1], pp), p[1], p[2], p[3])
-    return load
-
-
-def outputs(y, p):
-    """(bearing load |R| of Eq. 13, friction torque on the pendulum) per sample."""
-    load = loads(y, p)
-    return load, -p[4] * p[5] * load * np.sign(y[:, 1])
+        torque[i] = -p[4] * p[5] * load[i] * pp[6]
+    return load, torque
 
 
 def stays_stuck(y, p) -> bool:

@@ -21,3 +21,10 @@ def pin_load(q, qd, qdd, m, L, g):
     x = L * qdd + g * np.sin(q)
     y = L * qd * qd + g * np.cos(q)
     return m * np.sqrt(x * x + y * y)
+
+
+@njit(cache=True, inline="always")
+def rate_keeps_sign(qd, qd_rad):
+    """Whether g[0] = q' keeps its sign (and stays nonzero) at every state whose q' lies within
+    `qd_rad` of `qd` (a step's dense output, `analytic.solver`): then no reversal can fire."""
+    return abs(qd) > qd_rad

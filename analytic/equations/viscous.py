@@ -48,6 +48,18 @@ def bearing_load(q, qd, p):
 
 
 @njit(cache=True, inline="always")
+def load_stays_positive(q, q_rad, qd, qd_rad, p):
+    """Whether `bearing_load` (g[1]) stays positive, as computed, at every state within q_rad of q and
+    qd_rad of qd: a lower bound of L q'^2 + g cos q (L >= 0, g > 0; |cos'| <= 1), with room for the
+    round-off of the direct evaluation."""
+    if p[3] == 0.0:
+        return p[2] * p[4] > 0.0
+    low = max(abs(qd) - qd_rad, 0.0)
+    high = abs(qd) + qd_rad
+    return p[3] * low * low + p[4] * (np.cos(q) - q_rad) > 1e-13 * (p[3] * high * high + p[4])
+
+
+@njit(cache=True, inline="always")
 def power_law_torque(q, qd, p):
     """Friction torque of Eq. 15 (with N of Eq. 16), N m."""
     N = bearing_load(q, qd, p)
@@ -78,26 +90,23 @@ def events(t, y, p, g):
     g[1] = bearing_load(y[0], y[1], p)
 
 
-def _load(y, p):
-    if p[3] == 0.0:
-        return np.full(y.shape[0], p[2] * p[4])
-    return p[2] * (p[3] * y[:, 1] ** 2 + p[4] * np.cos(y[:, 0]))
+@njit(cache=True)
+def _outputs(y, p, power):
+    """(bearing load of Eq. 16, friction torque on the pendulum: Eq. 15's if `power`, else Eq. 17's) per sample."""
+    load = np.empty(y.shape[0])
+    torque = np.empty(y.shape[0])
+    for i in range(y.shape[0]):
+        q, qd = y[i, 0], y[i, 1]
+        load[i] = p[2] * p[4] if p[3] == 0.0 else p[2] * (p[3] * (qd * qd) + p[4] * np.cos(q))
+        torque[i] = -power_law_torque(q, qd, p) if power else -p[7] * qd
+    return load, torque
 
 
 def outputs_linear(y, p):
     """(bearing load of Eq. 16, friction torque of Eq. 17 on the pendulum) per sample."""
-    return _load(y, p), -p[7] * y[:, 1]
-
-
-@njit(cache=True)
-def _torques(y, p):
-    out = np.empty(y.shape[0])
-    for i in range(y.shape[0]):
-        out[i] = power_law_torque(y[i, 0], y[i, 1], p)
-    return out
+    return _outputs(y, p, False)
 
 
 def outputs_power(y, p):
     """(bearing load of Eq. 16, friction torque of Eq. 15 on the pendulum) per sample."""
-    return _load(y, p), -_torques(y, p)
-
+    return _outputs(y, p, True)

@@ -10,7 +10,6 @@ from importlib import metadata
 from typing import Any
 
 import numpy as np
-from numba import njit
 
 from ..case import Case
 from ..errors import CaseError
@@ -69,50 +68,47 @@ def model_meta(model: str, case: Case, wall0: float, *, solver: dict, options: d
     }
 
 
-def kept_rows(mask: np.ndarray) -> slice | np.ndarray:
-    """An index for the rows where `mask` holds: a slice (views, no copy) where they are a leading run,
-    as the grid's filled rows are; else the mask itself."""
-    n = int(np.count_nonzero(mask))
-    return slice(0, n) if mask[:n].all() else mask
+class SampleRows:
+    """A run's samples on its grid, in time order: the grid's, which `dop853.integrate` writes into
+    `out` (grid sample k is row k + `offset`), and between them the states at its breaks (either
+    side of a mode switch, a reversal) in the order they occur, `offset` counting them.  Each
+    column named in `columns` (name -> dtype) holds one value per row, set per segment and break."""
 
+    def __init__(self, grid: np.ndarray, width: int, columns: dict[str, Any]):
+        self.grid, self.offset = grid, 0
+        rows = grid.size + 1024
+        self.t, self.y = np.empty(rows), np.empty((rows, width))
+        self.columns = {name: np.zeros(rows, dtype) for name, dtype in columns.items()}
 
-def insert_rows(base: np.ndarray, at: np.ndarray, rows: np.ndarray) -> np.ndarray:
-    """`np.insert(base, at, rows, axis=0)` for non-decreasing `at` (rows for one place keep their order),
-    in one compiled pass (np.insert masks every row)."""
-    at = np.ascontiguousarray(at, dtype=np.intp)
-    if base.ndim == 1:
-        return _insert_1d(base, at, rows)
-    return _insert_2d(base, at, rows.reshape(-1, base.shape[1]))
+    @property
+    def out(self) -> np.ndarray:
+        """The rows from grid sample 0 on, for `dop853.integrate`'s `out_y`."""
+        return self.y[self.offset:]
 
+    def segment(self, g0: int, g1: int, **values: Any) -> None:
+        """Grid samples g0..g1-1, just written to `out`, get their times and these column values."""
+        a, b = g0 + self.offset, g1 + self.offset
+        self.t[a:b] = self.grid[g0:g1]
+        for name, value in values.items():
+            self.columns[name][a:b] = value
 
-@njit(cache=True)
-def _insert_1d(base, at, rows):
-    n, m = base.shape[0], at.size
-    out = np.empty(n + m, base.dtype)
-    src = k = 0
-    for i in range(n + m):
-        if k < m and at[k] == src:
-            out[i] = rows[k]
-            k += 1
-        else:
-            out[i] = base[src]
-            src += 1
-    return out
+    def add(self, gi: int, t: float, y: np.ndarray, **values: Any) -> None:
+        """A break before grid sample `gi`: the state y at t, with these column values."""
+        k = gi + self.offset
+        self.t[k], self.y[k] = t, y
+        for name, value in values.items():
+            self.columns[name][k] = value
+        self.offset += 1
+        if self.t.size < self.grid.size + self.offset:  # room for every grid sample after the break
+            grow = self.t.size - self.grid.size
+            self.t, self.y = np.concatenate([self.t, np.empty(grow)]), np.concatenate([self.y, np.empty((grow, self.y.shape[1]))])
+            self.columns = {name: np.concatenate([col, np.zeros(grow, col.dtype)]) for name, col in self.columns.items()}
 
-
-@njit(cache=True)
-def _insert_2d(base, at, rows):
-    n, w = base.shape
-    m = at.size
-    out = np.empty((n + m, w), base.dtype)
-    src = k = 0
-    for i in range(n + m):
-        if k < m and at[k] == src:
-            for j in range(w):
-                out[i, j] = rows[k, j]
-            k += 1
-        else:
-            for j in range(w):
-                out[i, j] = base[src, j]
-            src += 1
-    return out
+    def rows(self, gi: int) -> tuple[np.ndarray, ...]:
+        """(t, y, *columns) of the rows before grid sample `gi`, those with a NaN state left out (views
+        where none is)."""
+        n = gi + self.offset
+        mask = ~np.isnan(self.y[:n, 0])
+        filled = int(np.count_nonzero(mask))
+        keep = slice(0, n) if filled == n else mask
+        return self.t[keep], self.y[keep], *(col[keep] for col in self.columns.values())

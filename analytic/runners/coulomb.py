@@ -35,7 +35,7 @@ from ..errors import SimulationError
 from ..solver import dop853
 from ..solver.dispatch import COULOMB
 from ..trajectory import Trajectory
-from .bookkeeping import insert_rows, kept_rows, model_meta, sampling_grid, solver_tolerances
+from .bookkeeping import SampleRows, model_meta, sampling_grid, solver_tolerances
 
 
 def _painleve_text(case: Case, y: np.ndarray, fdir: float, p: np.ndarray) -> str:
@@ -94,21 +94,18 @@ _PHASE_LABELS = np.array(PHASE_NAMES, dtype="<U10")  # the dtype `Trajectory` ke
 
 
 class _HybridRun:
-    """One run's state: the current mode, the output buffers (the grid's samples, the solver's
-    points, both sides of every switch), the event log and the counters."""
+    """One run's state: the current mode, the samples (on the grid, with both sides of every switch;
+    or the solver's points), the event log and the counters."""
 
     def __init__(self, case: Case, grid: np.ndarray | None, eps1: float, eps2: float):
         self.case, self.grid, self.eps1, self.eps2 = case, grid, eps1, eps2
         self.p = run_params(case, eps1, eps2)
         self.y = np.array([case.q1_initial, case.q2_initial, case.q1dot_initial, case.q2dot_initial, 0.0])
-        self.out_y = np.empty((grid.size if grid is not None else 0, 5))  # rows [0, gi) filled
-        self.out_mode = np.zeros(self.out_y.shape[0], dtype=np.int8)
-        self.out_fdir = np.zeros(self.out_y.shape[0])
+        self.rows = SampleRows(grid, 5, {"mode": np.int8, "fdir": float}) if grid is not None else None
         self.gi = 0
-        self.sol_t = np.empty(100_000)
-        self.sol_y = np.empty((100_000, 5))
+        self.sol_t = np.empty(100_000 if grid is None else 0)  # the solver's points, kept without a grid
+        self.sol_y = np.empty((self.sol_t.size, 5))
         self.si = 0
-        self.breaks: list[tuple[float, int, np.ndarray, int, float]] = []  # (t, 0 pre / 1 post, y, mode, fdir)
         self.log: list[dict] = []
         self.seg_bounds: list[tuple[int, int, int, float]] = []  # solver-point index range per mode
         self.projection_loss = 0.0
@@ -162,26 +159,30 @@ class _HybridRun:
     def integrate(self, t_end: float, rtol: float, atol: float, max_events: int, event_resolution: float,
                   progress: Callable[[float, float], None] | None) -> tuple[int, str]:
         """Integrate mode after mode until t_end, contact loss or Painleve's paradox: (status, message)."""
-        grid = self.grid if self.grid is not None else np.empty(0)
+        rows = self.rows
+        grid = self.grid if rows is not None else np.empty(0)
+        no_rows = np.empty((0, 5))
         t, y, p = 0.0, self.y, self.p
         gi, h = self.gi, 0.0
         new_segment = True
         while True:
             p[MODE_SLOT], p[FDIR_SLOT] = self.mode, self.fdir
-            if new_segment:
+            if new_segment and rows is None:
                 self._store(t, y)
                 self.seg_bounds.append((self.si - 1, self.si - 1, self.mode, self.fdir))
             g0 = gi
             code, t_new, y_new, which, gi, self.si, h, ns, nr = dop853.integrate(
                 COULOMB, EVENT_DIRECTIONS[self.mode], t, y, t_end, p, rtol, atol, h,
-                grid, gi, self.out_y, self.sol_t, self.sol_y, self.si, 10_000_000, event_resolution)
+                grid, gi, no_rows if rows is None else rows.out, self.sol_t, self.sol_y, self.si, 10_000_000, event_resolution)
             self.n_steps += ns
             self.n_rhs += nr
             if progress is not None:
                 progress(t_new, t_end)
-            self.out_mode[g0:gi], self.out_fdir[g0:gi] = self.mode, self.fdir
             self.gi = gi
-            self.seg_bounds[-1] = (self.seg_bounds[-1][0], self.si, self.mode, self.fdir)
+            if rows is not None:
+                rows.segment(g0, gi, mode=self.mode, fdir=self.fdir)
+            else:
+                self.seg_bounds[-1] = (self.seg_bounds[-1][0], self.si, self.mode, self.fdir)
             t, y = t_new, y_new.copy()
             new_segment = False
             if code == dop853.BUFFER_FULL:  # the step was accepted but not stored: store it, go on
@@ -205,7 +206,7 @@ class _HybridRun:
 
     def _switch(self, t: float, y: np.ndarray, which: int) -> tuple[int, str] | None:
         """The mode after event `which` at (t, y), both sides recorded; (status, message) if the run stops."""
-        self.breaks.append((t, 0, y.copy(), self.mode, self.fdir))
+        self._keep_side(t, y)
         if which == 1:
             self.log.append({"t": t, "kind": "contact_lost"})
             return 1, f"contact lost (N = 0) at t = {t:.9g} s"
@@ -224,7 +225,7 @@ class _HybridRun:
         else:  # transition reached eps2
             self.log.append({"t": t, "kind": "sliding_start"})
             self.mode = SLIDING
-        self.breaks.append((t, 1, y.copy(), self.mode, self.fdir))
+        self._keep_side(t, y)
         problem = self._entry_problem(t, y)
         if problem is not None:
             status, why = problem
@@ -232,10 +233,15 @@ class _HybridRun:
             return status, f"contact lost ({why}) at t = {t:.9g} s" if status == 1 else f"{why} at t = {t:.9g} s"
         return None
 
+    def _keep_side(self, t: float, y: np.ndarray) -> None:
+        """One side of a switch at (t, y), in the current mode, as a sample (on a grid)."""
+        if self.rows is not None:
+            self.rows.add(self.gi, t, y, mode=self.mode, fdir=self.fdir)
+
     def samples(self) -> tuple[np.ndarray, ...]:
         """(t, y, N, slip, torque, phase) of every sample: the grid's (or the solver's points) and both
         sides of every switch, each with the outputs of its own mode."""
-        if self.grid is None:
+        if self.rows is None:
             si = self.si
             t_s, y_s = self.sol_t[:si].copy(), self.sol_y[:si].copy()
             modes = np.empty(si, dtype=np.int8)
@@ -243,24 +249,12 @@ class _HybridRun:
             for a, b, mode_k, fdir_k in self.seg_bounds:
                 modes[a:b], fdirs[a:b] = mode_k, fdir_k
         else:
-            # the grid's samples (times rising, unique) with both sides of every switch merged in: a
-            # switch goes before a grid sample at its own time, and the switches keep their order by
-            # (time, pre before post)
-            breaks = self.breaks
-            keep = kept_rows(~np.isnan(self.out_y[:self.gi, 0]))
-            t_g = self.grid[keep]
-            bt = np.array([b_[0] for b_ in breaks], dtype=float)
-            ob = np.lexsort((np.array([b_[1] for b_ in breaks], dtype=np.intp), bt))
-            at = np.searchsorted(t_g, bt[ob], side="left")
-            t_s = insert_rows(t_g, at, bt[ob])
-            y_s = insert_rows(self.out_y[keep], at, np.array([b_[2] for b_ in breaks]).reshape(-1, 5)[ob])
-            modes = insert_rows(self.out_mode[keep], at, np.array([b_[3] for b_ in breaks], dtype=np.int8)[ob])
-            fdirs = insert_rows(self.out_fdir[keep], at, np.array([b_[4] for b_ in breaks], dtype=float)[ob])
+            t_s, y_s, modes, fdirs = self.rows.rows(self.gi)
         N = np.empty(t_s.size)
         slip = np.empty(t_s.size)
         torque = np.empty(t_s.size)
         outputs(y_s, modes, fdirs, self.p, N, slip, torque)
-        return t_s, y_s, N, slip, torque, _PHASE_LABELS.take(modes.astype(np.intp))
+        return t_s, y_s, N, slip, torque, _PHASE_LABELS.take(modes)
 
 
 def _break_away(F_required: float, eps2: float) -> tuple[int, float]:

@@ -21,7 +21,7 @@ from ..equations.pendulum import EVENT_DIRECTIONS
 from ..errors import SimulationError
 from ..solver import dispatch, dop853
 from ..trajectory import Trajectory
-from .bookkeeping import insert_rows, kept_rows, model_meta, sampling_grid, solver_tolerances
+from .bookkeeping import SampleRows, model_meta, sampling_grid, solver_tolerances
 
 
 _PHASE_LABELS = np.array(["sliding", "rolling"], dtype="<U10")  # stuck: rolling; the dtype `Trajectory` keeps
@@ -62,7 +62,7 @@ def run(
     t_s, y_s, st = seg.samples()
     normal, torque = outputs(y_s, p)
     nan = np.full(t_s.size, np.nan)
-    phase = _PHASE_LABELS.take(st.astype(np.intp))
+    phase = _PHASE_LABELS.take(st)
     meta = model_meta(
         model, case, wall0,
         solver={"method": solver_name, "rtol": rtol, "atol": atol, "n_steps": seg.n_steps, "n_rhs": seg.n_rhs},
@@ -74,19 +74,18 @@ def run(
 
 
 class _Segments:
-    """One run's state: a segment per direction of q', the output buffers and the event log."""
+    """One run's state: a segment per direction of q', the samples (on the grid, with the state at every
+    reversal; or the solver's points) and the event log."""
 
     def __init__(self, model: str, kind: int, p: np.ndarray, y0: np.ndarray, grid: np.ndarray | None):
         self.model, self.kind, self.p, self.y, self.grid = model, kind, p, y0, grid
         n = y0.size
-        self.out_y = np.empty((grid.size if grid is not None else 0, n))  # rows [0, gi) filled
-        self.stuck = np.zeros(self.out_y.shape[0], dtype=bool)
+        self.rows = SampleRows(grid, n, {"stuck": bool}) if grid is not None else None
         self.gi = 0
-        self.sol_t = np.empty(20_000)
-        self.sol_y = np.empty((20_000, n))
+        self.sol_t = np.empty(20_000 if grid is None else 0)  # the solver's points, kept without a grid
+        self.sol_y = np.empty((self.sol_t.size, n))
         self.si = 0
         self.sol_stuck: list[tuple[int, int]] = []
-        self.breaks: list[tuple[float, np.ndarray, bool]] = []
         self.log: list[dict] = []
         self.n_steps = self.n_rhs = 0
         g0 = np.empty(EVENT_DIRECTIONS.size)
@@ -97,8 +96,8 @@ class _Segments:
     def integrate(self, t_end: float, rtol: float, atol: float, event_resolution: float, stays_stuck,
                   progress: Callable[[float, float], None] | None) -> tuple[int, str]:
         """Segment after segment until t_end, a stuck rest or contact loss: (status, message)."""
-        kind, p, y, grid = self.kind, self.p, self.y, self.grid
-        empty = np.empty(0)
+        kind, p, y, rows = self.kind, self.p, self.y, self.rows
+        grid, no_rows = (self.grid if rows is not None else np.empty(0)), np.empty((0, y.size))
         t, gi, h = 0.0, self.gi, 0.0
         sign = np.sign(y[1]) if y[1] != 0 else 0.0
         while True:
@@ -108,15 +107,18 @@ class _Segments:
                     self._stay(t, y, t_end)
                     return 0, "reached t_end"
             p[-1] = sign
-            if self.si == self.sol_t.size:
-                self.sol_t, self.sol_y = np.concatenate([self.sol_t, self.sol_t]), np.concatenate([self.sol_y, self.sol_y])
-            self.sol_t[self.si], self.sol_y[self.si] = t, y
-            self.si += 1
+            if rows is None:
+                if self.si == self.sol_t.size:
+                    self.sol_t, self.sol_y = np.concatenate([self.sol_t, self.sol_t]), np.concatenate([self.sol_y, self.sol_y])
+                self.sol_t[self.si], self.sol_y[self.si] = t, y
+                self.si += 1
+            g0 = gi
             code, t, y_new, which, gi, self.si, h, ns, nr = dop853.integrate(
-                kind, EVENT_DIRECTIONS, t, y, t_end, p, rtol, atol, h,
-                grid if grid is not None else empty, gi, self.out_y, self.sol_t, self.sol_y, self.si, 10_000_000,
-                event_resolution)
+                kind, EVENT_DIRECTIONS, t, y, t_end, p, rtol, atol, h, grid, gi,
+                no_rows if rows is None else rows.out, self.sol_t, self.sol_y, self.si, 10_000_000, event_resolution)
             self.gi = gi
+            if rows is not None:
+                rows.segment(g0, gi)
             y = y_new.copy()
             self.n_steps += ns
             self.n_rhs += nr
@@ -137,7 +139,8 @@ class _Segments:
                 raise SimulationError(
                     f"{self.model}: more than {MAX_REVERSALS} reversals of q' by t = {t:.6g} s (Zeno-like: the swing dies "
                     "out through ever faster reversals, as sub-linear damping does near rest)")
-            self.breaks.append((t, y.copy(), False))
+            if rows is not None:
+                rows.add(gi, t, y)
             y[1] = 0.0
             sign = 0.0
             h = 0.0
@@ -149,11 +152,9 @@ class _Segments:
             self.sol_t[self.si], self.sol_y[self.si] = t, y
             self.si += 1
         self.sol_stuck.append((self.si - 1, self.si))
-        if self.grid is not None:
-            rest = self.grid >= t
-            self.out_y[self.gi:] = np.nan  # (rows the integration did not reach, if any, stay out)
-            self.out_y[rest] = y
-            self.stuck[rest] = True
+        if self.rows is not None:  # the grid's samples from t on (all those not yet written)
+            self.rows.out[self.gi:self.grid.size] = y
+            self.rows.segment(self.gi, self.grid.size, stuck=True)
             self.gi = self.grid.size
         if self.si < self.sol_t.size and t < t_end:
             self.sol_t[self.si], self.sol_y[self.si] = t_end, y
@@ -162,25 +163,14 @@ class _Segments:
 
     def samples(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(t, y, stuck) of every sample: the grid's (or the solver's points) and the reversals."""
-        if self.grid is None:
+        if self.rows is None:
             si = self.si
             t_s, y_s = self.sol_t[:si].copy(), self.sol_y[:si].copy()
             st = np.zeros(si, dtype=bool)
             for a, b in self.sol_stuck:
                 st[a:b] = True
             return t_s, y_s, st
-        keep = kept_rows(~np.isnan(self.out_y[:self.gi, 0]))
-        t_s, y_s, st = self.grid[keep], self.out_y[keep], self.stuck[keep]
-        if self.breaks:
-            # the reversals merged into the grid's samples (times rising, unique): a reversal goes after a
-            # grid sample at its own time, the reversals in their order of time
-            bt = np.array([b[0] for b in self.breaks], dtype=float)
-            ob = np.argsort(bt, kind="stable")
-            at = np.searchsorted(t_s, bt[ob], side="right")
-            t_s = insert_rows(t_s, at, bt[ob])
-            y_s = insert_rows(y_s, at, np.array([b[1] for b in self.breaks])[ob])
-            st = insert_rows(st, at, np.array([b[2] for b in self.breaks], dtype=bool)[ob])
-        return t_s, y_s, st
+        return self.rows.rows(self.gi)
 
 
 def _start_direction(kind: int, y: np.ndarray, p: np.ndarray) -> float:

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from numba import njit
 
-from ..equations import coulomb, dahl, friction_circle, viscous
+from ..equations import coulomb, dahl, friction_circle, pendulum, viscous
 
 COULOMB, DAHL, FRICTION_CIRCLE, VISCOUS_LINEAR, VISCOUS_POWER = range(5)
 
@@ -72,12 +72,19 @@ PARTIAL_INPUTS = (2, 4)
 def certain_events(kind, y, rad, p, trig):
     """What a step whose states all lie within rad[j] of y[j] (its dense output) needs checked:
     0 every event function (`events`); 1 only those `partial_events` computes, the others provably
-    keeping their sign; 2 none, no event function can fire in the step.  So far the Coulomb model
-    while sliding or in the transition (its N and Painleve margin, and the slip while sliding); 0
-    for the others.  `trig` is `rhs_events`' value at y."""
-    if kind == COULOMB and p[coulomb.MODE_SLOT] != coulomb.ROLLING:
-        return coulomb.sliding_events_certain(y, rad, p, trig)
-    return 0
+    keeping their sign; 2 none, no event function can fire in the step.  The Coulomb model while
+    sliding or in the transition (its N and Painleve margin, and the slip while sliding; 0 while
+    rolling); the one-angle models 2 where q' and the bearing load keep their sign, else 0.  `trig`
+    is `rhs_events`' value at y."""
+    if kind == COULOMB:
+        if p[coulomb.MODE_SLOT] != coulomb.ROLLING:
+            return coulomb.sliding_events_certain(y, rad, p, trig)
+        return 0
+    if not pendulum.rate_keeps_sign(y[1], rad[1]):
+        return 0
+    if kind == VISCOUS_LINEAR or kind == VISCOUS_POWER:  # the others' g[1] is the constant 1
+        return 2 if viscous.load_stays_positive(y[0], rad[0], y[1], rad[1], p) else 0
+    return 2
 
 
 @njit(cache=True, inline="always")

@@ -294,7 +294,8 @@ def integrate(kind, direction, t0, y0, t_end, p, rtol, atol, h0, grid, gi, out_y
 
     Fills ``out_y[k]`` for the grid times ``t0 <= grid[k] < t_stop`` starting at index
     ``gi`` (``grid[k] == t_end`` is filled at the end), and appends every accepted step to
-    ``sol_t``/``sol_y`` from index ``si``.
+    ``sol_t``/``sol_y`` from index ``si`` (none to empty ones: a run sampled on a grid keeps no
+    solver points).
     Returns ``(status, t, y, event_index, gi, si, h, n_steps, n_rhs)``.
 
     The work of a step is only what its results need: the dense output (three more stages) is
@@ -456,5 +457,5 @@ def integrate(kind, direction, t0, y0, t_end, p, rtol, atol, h0, grid, gi, out_y
             for j in range(n):
                 sol_y[si, j] = y[j]
             si += 1
-        else:
+        elif sol_t.size > 0:
             return BUFFER_FULL, t, y[:n].copy(), -1, gi, si, h_abs, n_steps, n_rhs

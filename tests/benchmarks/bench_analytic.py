@@ -1,6 +1,6 @@
 """Speed of the analytic reference (targets: Coulomb 15 s at rtol 1e-10 <= 0.15 s; one-angle models <= 0.03 s each).
 
-Run:  python tests/benchmarks/bench_analytic.py [--skip-scipy]
+Run:  python tests/benchmarks/bench_analytic.py [--skip-scipy] [--where]
 
 Prints a markdown table for tests/benchmarks/README.md.  Compares the compiled
 DOP853 + event location of `analytic.integrator` with a straightforward
@@ -24,6 +24,9 @@ from analytic.case import PAPER_SI, Case
 from analytic.runners.bookkeeping import library_versions
 
 CASE = Case(**PAPER_SI, name="paper")
+MODELS = [("coulomb", coulomb_run.simulate), ("dahl", one_angle.simulate_dahl),
+          ("friction-circle", one_angle.simulate_friction_circle), ("viscous", one_angle.simulate_viscous),
+          ("viscous-power", one_angle.simulate_viscous_power)]
 
 
 def best_of(fn, repeat=3):
@@ -34,6 +37,45 @@ def best_of(fn, repeat=3):
         out = fn()
         times.append(time.perf_counter() - t0)
     return min(times), out
+
+
+def where_the_time_goes(repeat: int = 9) -> None:
+    """CPU time (ms) of one 15 s run per model, split into the compiled integration (`dop853.integrate`),
+    the per-sample outputs, `Trajectory` and the rest (Python per segment, grid, samples, labels)."""
+    from analytic.equations import friction_circle, viscous
+    from analytic.solver import dop853
+
+    spent: dict[str, float] = {}
+
+    def timed(owner, name, part):
+        fn = getattr(owner, name)
+
+        def wrapper(*args, **kwargs):
+            t0 = time.process_time()
+            try:
+                return fn(*args, **kwargs)
+            finally:
+                spent[part] = spent.get(part, 0.0) + time.process_time() - t0
+        setattr(owner, name, wrapper)
+
+    timed(dop853, "integrate", "integrate")
+    for owner, name in [(coulomb_run, "outputs"), (dahl, "outputs"), (friction_circle, "outputs"),
+                        (viscous, "outputs_linear"), (viscous, "outputs_power")]:
+        timed(owner, name, "outputs")
+    timed(coulomb_run, "Trajectory", "Trajectory")
+    timed(one_angle, "Trajectory", "Trajectory")
+    print("| model | integrate | outputs | Trajectory | rest | total |\n|---|---|---|---|---|---|")
+    for name, fn in MODELS:
+        fn(CASE, t_end=15.0)
+        best = None
+        for _ in range(repeat):
+            spent.clear()
+            t0 = time.process_time()
+            fn(CASE, t_end=15.0)
+            parts = {**spent, "total": time.process_time() - t0}
+            best = parts if best is None or parts["total"] < best["total"] else best
+        best["rest"] = best["total"] - sum(v for k, v in best.items() if k != "total")
+        print(f"| {name} | " + " | ".join(f"{best[k] * 1e3:.1f}" for k in ("integrate", "outputs", "Trajectory", "rest", "total")) + " |")
 
 
 def scipy_coulomb(case: Case, t_end: float, rtol: float):
@@ -83,7 +125,11 @@ def scipy_coulomb(case: Case, t_end: float, rtol: float):
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--skip-scipy", action="store_true")
+    ap.add_argument("--where", action="store_true", help="only where the time goes, per model (CPU time)")
     args = ap.parse_args()
+    if args.where:
+        where_the_time_goes()
+        return
     v = library_versions("numpy", "scipy", "numba")
     print(f"Machine: {platform.processor() or platform.machine()}, Python {v['python']}, numpy {v['numpy']}, "
           f"scipy {v['scipy']}, numba {v['numba']}\n")
@@ -92,8 +138,7 @@ def main() -> None:
     wall, tr = best_of(lambda: coulomb_run.simulate(CASE, t_end=15.0, rtol=1e-10))
     s = tr.meta["solver"]
     print(f"| coulomb | 15 s | rtol 1e-10, 0.1 ms sampling | {wall:.3f} s | <= 0.15 s | {s['n_steps']} | {s['n_rhs']} | {len(tr.meta['events'])} |")
-    for name, fn in [("dahl", one_angle.simulate_dahl), ("friction-circle", one_angle.simulate_friction_circle),
-                     ("viscous", one_angle.simulate_viscous), ("viscous-power", one_angle.simulate_viscous_power)]:
+    for name, fn in MODELS[1:]:
         wall, tr = best_of(lambda: fn(CASE, t_end=15.0, rtol=1e-10))
         s = tr.meta["solver"]
         print(f"| {name} | 15 s | rtol 1e-10, 0.1 ms sampling | {wall:.3f} s | <= 0.03 s | {s['n_steps']} | {s['n_rhs']} | {len(tr.meta['events'])} |")
