@@ -19,10 +19,35 @@ Subpackages by job, each importing only those below it (import-linter holds the 
 ('coulomb', 0)
 """
 
-from analytic.case import Case
-from analytic.trajectory import Trajectory
+from __future__ import annotations
 
-from .run.harness import simulate
-from .units import load_case
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from analytic.case import Case
+    from analytic.trajectory import Trajectory
+
+    from .run.harness import simulate
+    from .units import load_case
 
 __all__ = ["Case", "Trajectory", "load_case", "simulate"]
+
+#: Imported on first use, so that ``bearing-crosscheck --help`` and the subpackages do not pay for the
+#: registry, numba and pint at start-up.
+_LAZY = {"Case": ("analytic.case", "Case"), "Trajectory": ("analytic.trajectory", "Trajectory"),
+         "simulate": ("comparisons.run.harness", "simulate"), "load_case": ("comparisons.units", "load_case")}
+
+
+def __getattr__(name: str) -> Any:
+    if name not in _LAZY:
+        raise AttributeError(f"module 'comparisons' has no attribute {name!r}")
+    import importlib
+
+    module, attr = _LAZY[name]
+    value = getattr(importlib.import_module(module), attr)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted([*globals(), *__all__])

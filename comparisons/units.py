@@ -28,10 +28,15 @@ _META_KEYS = ("name", "source")
 
 @lru_cache(maxsize=1)
 def registry():
-    """The pint unit registry (created on first use: pint is slow to start)."""
+    """The pint unit registry (created on first use: pint is slow to start).  Its parsed definitions are kept
+    in pint's own cache folder (the user's cache directory, keyed by the definition files' content): ~15 ms
+    instead of ~0.25 s at every start; without a writable cache folder, parsed as before."""
     import pint
 
-    return pint.UnitRegistry()
+    try:
+        return pint.UnitRegistry(cache_folder=":auto:")
+    except Exception:  # no cache folder (read-only home, flexcache missing): the same registry, parsed
+        return pint.UnitRegistry()
 
 
 def builtin_cases() -> list[str]:

@@ -13,14 +13,14 @@ import os
 import sys
 from typing import Sequence
 
-from analytic.errors import BearingError, SimulationError
-
 from .parser import build_parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Parse `argv` (default: the command line), run the command and return its exit code."""
     args = build_parser().parse_args(argv)
+    from analytic.errors import BearingError, SimulationError  # after parsing: --help stays light
+
     try:
         return args.func(args)
     except SimulationError as exc:

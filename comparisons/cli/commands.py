@@ -88,7 +88,7 @@ def cmd_report(args) -> int:
     outdir = output_dir(args.output if args.output else default, "-o")
     printer = ProgressPrinter()
     try:
-        result = run_comparison(comp, jobs=args.jobs, timeout=args.timeout, progress=printer)
+        result = run_comparison(comp, jobs=args.jobs, timeout=args.timeout, progress=printer, figures=True)
     finally:
         printer.close()
     print("writing figures and tables ...", file=sys.stderr)

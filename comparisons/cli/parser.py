@@ -5,9 +5,38 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from engines.base import own_version
 
-from . import commands
+
+class _Command:
+    """``commands.<name>``, imported when the command runs (not for ``--help``: start-up stays light)."""
+
+    def __init__(self, name: str):
+        self.name = name
+
+    def __call__(self, args) -> int:
+        from . import commands
+
+        return getattr(commands, self.name)(args)
+
+
+class _Commands:
+    def __getattr__(self, name: str) -> _Command:
+        return _Command(name)
+
+
+commands = _Commands()
+
+
+class _Version(argparse.Action):
+    """``--version``, the installed version read only when asked for."""
+
+    def __init__(self, option_strings, dest=argparse.SUPPRESS, default=argparse.SUPPRESS, help=None):
+        super().__init__(option_strings, dest=dest, default=default, nargs=0, help=help)
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        from engines.base import own_version
+
+        parser.exit(message=f"{parser.prog} {own_version()}\n")
 
 
 class _Parser(argparse.ArgumentParser):
@@ -20,7 +49,7 @@ class _Parser(argparse.ArgumentParser):
 def build_parser() -> argparse.ArgumentParser:
     """The whole command line: the program, its version and one sub-command per job."""
     parser = _Parser(prog="bearing-crosscheck", description="Cross-checks multibody engines against an exact reference for journal-bearing friction (Banerjee & Kane).")
-    parser.add_argument("--version", action="version", version=f"%(prog)s {own_version()}")
+    parser.add_argument("--version", action=_Version, help="show program's version number and exit")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     sub.add_parser("models", help="list every model and engine, and whether it is available").set_defaults(func=commands.cmd_models)
 

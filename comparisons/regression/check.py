@@ -48,6 +48,7 @@ class CheckResult:
     t_end: float
     engines: list[EngineCheck]
     wall_time: float = 0.0
+    timing: dict[str, Any] = field(default_factory=dict)  # jobs, the simulate() calls' walls, overhead (volatile)
 
     @property
     def exit_code(self) -> int:
@@ -78,17 +79,36 @@ def run_check(baseline_path: str | Path | None = None, case_arg: str | Path = "p
     progress = progress or ProgressPrinter()
     jobs = {p.name: simulation(p.name, p.name, p.aligned, t_end, label=p.name, weight=10.0, sample_dt=p.sample_dt)
             for p in plans}
+    checked: dict[str, EngineCheck] = {}
+    done: dict[str, Any] = {}
+
+    def check_ready(outcomes: Mapping[str, Any]) -> None:
+        """Compare every engine whose run and reference run are both done (while the others still run)."""
+        for i, p in enumerate(plans, 1):
+            ref_key = reference_key(p.aligned, p.sample_dt)
+            if p.name in checked or p.name not in outcomes or ref_key not in outcomes:
+                continue
+            o, ref = outcomes[p.name], outcomes[ref_key]
+            why = failure_text(o) or (f"reference {REFERENCE}: {failure_text(ref)}" if failure_text(ref) else None)
+            checked[p.name] = ec = _engine_check(base, case, p, o.trajectory, ref.trajectory, why, o.wall_time, write_obtained)
+            progress.line(f"[{i}/{len(plans)}] {p.name}: " + (f"FAILED: {ec.message}" if ec.status == "failed"
+                                                             else f"{ec.message} ({ec.versions}; {ec.wall_time:.1f} s)"))
+
+    def events(event: str, job: Any, info: Mapping[str, Any]) -> None:
+        progress(event, job, info)
+        if event == "done":
+            done[job.key] = info["outcome"]
+            check_ready(done)
+
     outcomes = run_jobs(list({**jobs, **reference_jobs(plans, t_end)}.values()), workers=workers, timeout=timeout,
-                        events=progress)
-    results = []
-    for i, p in enumerate(plans, 1):
-        o, ref = outcomes[p.name], outcomes[reference_key(p.aligned, p.sample_dt)]
-        why = failure_text(o) or (f"reference {REFERENCE}: {failure_text(ref)}" if failure_text(ref) else None)
-        ec = _engine_check(base, case, p, o.trajectory, ref.trajectory, why, o.wall_time, write_obtained)
-        results.append(ec)
-        progress.line(f"[{i}/{len(plans)}] {p.name}: " + (f"FAILED: {ec.message}" if ec.status == "failed"
-                                                         else f"{ec.message} ({ec.versions}; {ec.wall_time:.1f} s)"))
-    return CheckResult(path, case.name, t_end, results, time.perf_counter() - wall0)
+                        events=events)
+    check_ready(outcomes)
+    results = [checked[p.name] for p in plans]
+    wall = time.perf_counter() - wall0
+    sims = sum(o.simulate_wall for o in outcomes.values() if o.simulate_wall is not None)
+    timing = {"jobs": workers, "runs": len(outcomes), "simulate_wall_time_sum_s": sims, "total_wall_time_s": wall,
+              "overhead_inside_s": wall - sims / max(1, workers)}
+    return CheckResult(path, case.name, t_end, results, wall, timing)
 
 
 def _engine_check(base: Baseline, case: Case, p: EnginePlan, tr, ref, why: str | None, wall: float,

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import Any
 
 from analytic.trajectory import atomic_write, json_ready
 
@@ -63,6 +64,19 @@ def check_markdown(result: CheckResult) -> str:
     return "\n".join(parts)
 
 
+def process_timing(timing: dict[str, Any]) -> dict[str, Any]:
+    """`CheckResult.timing` with the process's wall time so far and the overhead: that minus the sum of the
+    `simulate()` calls' wall times over the workers (the bound of the performance issue)."""
+    from ..run.provenance import process_age
+
+    out = dict(timing)
+    age = process_age()
+    if age is not None and "simulate_wall_time_sum_s" in out:
+        out["process_wall_time_s"] = age
+        out["overhead_s"] = age - out["simulate_wall_time_sum_s"] / max(1, out.get("jobs", 1))
+    return out
+
+
 def write_check_report(result: CheckResult, folder: str | Path) -> list[Path]:
     """``check-<case>.md`` and ``check-<case>.json`` in `folder`."""
     folder = Path(folder)
@@ -70,7 +84,8 @@ def write_check_report(result: CheckResult, folder: str | Path) -> list[Path]:
     atomic_write(md, check_markdown(result) + "\n")
     doc = {"baseline": str(result.baseline), "case": result.case, "t_end": result.t_end, "exit_code": result.exit_code,
            "engines": [{"engine": e.engine, "status": e.status, "message": e.message, "versions": e.versions,
-                        "notes": e.notes, "obtained": e.obtained, "rows": [r.to_dict() for r in e.rows]} for e in result.engines]}
+                        "notes": e.notes, "obtained": e.obtained, "rows": [r.to_dict() for r in e.rows]} for e in result.engines],
+           "timing": process_timing(result.timing)}
     atomic_write(js, json.dumps(json_ready(doc), indent=1, sort_keys=True, allow_nan=False) + "\n")
     return [md, js]
 

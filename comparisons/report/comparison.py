@@ -44,34 +44,61 @@ def prepare_comparison(comp: Comparison) -> Prepared:
 
 
 def run_comparison(comp: Comparison, jobs: int | None = None, timeout: float | None = 120.0,
-                   progress: Events | None = None) -> ComparisonResult:
+                   progress: Events | None = None, figures: bool = False) -> ComparisonResult:
     """Run every simulation of `comp` and compute every pair's metrics.
 
     Bad input (unknown model, bad case or tolerance) raises a one-line `BearingError`
     before anything runs; a failing model or engine becomes its row's status.  `progress`
     receives the runner's events (`comparisons.run.progress.ProgressPrinter` prints them).
+
+    While the runs go on, the parent (otherwise idle) measures each pair as soon as both of its runs
+    are done and loads matplotlib; with ``figures=True`` the figures start drawing in forked children
+    as soon as the metrics are in (`figures.start_figures`), beside the claims, and `write_report`
+    collects them (the same PNGs as drawn there).
     """
     wall0 = time.perf_counter()
     started = datetime.now(timezone.utc)
     jobs = jobs if jobs is not None else max(1, min(2, os.cpu_count() or 1))
     prep = prepare_comparison(comp)
-    outcomes = run_jobs(list(prep.plan.jobs.values()), workers=jobs, timeout=timeout, events=progress)
-    return assemble(prep, outcomes, started, wall0, time.perf_counter() - wall0, jobs)
+    done: dict[str, Outcome] = {}
+    cache: dict = {}
+    warmed = [not figures]
+
+    def events(event: str, job: Any, info: Mapping[str, Any]) -> None:
+        if progress is not None:
+            progress(event, job, info)
+        if event != "done":
+            return
+        done[job.key] = info["outcome"]
+        _measure_pairs(prep.plan, done, prep.tolerance_overrides, cache)
+        if not warmed[0]:  # the first result: every worker is busy, the parent has time for matplotlib
+            warmed[0] = True
+            from .figures import warm
+
+            warm()
+
+    outcomes = run_jobs(list(prep.plan.jobs.values()), workers=jobs, timeout=timeout, events=events)
+    return assemble(prep, outcomes, started, wall0, time.perf_counter() - wall0, jobs, cache=cache,
+                    figures=figures)
 
 
 def assemble(prep: Prepared, outcomes: Mapping[str, Outcome], started: datetime, wall0: float, t_runs: float,
-             jobs: int) -> ComparisonResult:
+             jobs: int, cache: dict | None = None, figures: bool = False) -> ComparisonResult:
     """The `ComparisonResult` of a prepared comparison from the outcomes of its jobs (by the plan's keys):
-    every pair measured, the work-precision points, the paper's models, the clearance study and the claims."""
+    every pair measured, the work-precision points, the paper's models, the clearance study and the claims
+    (with ``figures=True`` the figures start drawing, `figures.start_figures`, before the claims)."""
     comp, case, plan = prep.comparison, prep.case, prep.plan
-    _measure_pairs(plan, outcomes, prep.tolerance_overrides)
+    _measure_pairs(plan, outcomes, prep.tolerance_overrides, {} if cache is None else cache)
+    simulate_walls = [o.simulate_wall for o in outcomes.values() if o.simulate_wall is not None]
     timing = {
         "started_utc": started.isoformat(timespec="seconds"),
         "finished_utc": datetime.now(timezone.utc).isoformat(timespec="seconds"),
         "total_wall_time_s": time.perf_counter() - wall0,
         "simulation_wall_time_s": t_runs,
         "jobs": jobs,
-        "runs": {j.label or k: {"status": outcomes[k].status, "wall_time_s": outcomes[k].wall_time} for k, j in plan.jobs.items()},
+        "runs": {j.label or k: {"status": outcomes[k].status, "wall_time_s": outcomes[k].wall_time,
+                                "simulate_wall_time_s": outcomes[k].simulate_wall} for k, j in plan.jobs.items()},
+        "simulate_wall_time_sum_s": sum(simulate_walls),
         "machine": machine_info(),
         "source": source_state(),
     }
@@ -79,6 +106,10 @@ def assemble(prep: Prepared, outcomes: Mapping[str, Outcome], started: datetime,
                               {k: outcomes[k] for k in plan.jobs if k.startswith("ref:")},
                               _paper_models(comp, case, outcomes), _work_precision(comp, plan, outcomes),
                               _clearance(plan, outcomes), timing)
+    if figures:
+        from .figures import start_figures
+
+        result.pending_figures = start_figures(result, jobs=jobs)
     if comp.claims:
         from .claims import check_claims
 
@@ -86,6 +117,7 @@ def assemble(prep: Prepared, outcomes: Mapping[str, Outcome], started: datetime,
     result.regime = regime_facts(result)
     result.sensitivity = load_studies([p.model for p in plan.pairs if p.kind == "engine"])
     result.timing["total_wall_time_s"] = result.timing["comparison_wall_time_s"] = time.perf_counter() - wall0
+    result.assembled_at = time.perf_counter()
     return result
 
 
@@ -101,11 +133,12 @@ def _inputs(comp: Comparison) -> tuple[Case, dict[str, dict[str, float]], list[s
     return case, tol_overrides, models, explicit
 
 
-def _measure_pairs(plan: Plan, outcomes: Mapping[str, Outcome], tol_overrides: dict[str, dict[str, float]]) -> None:
-    """Each pending pair's status, trajectories and metrics against its aligned reference."""
-    ref_cache: dict = {}
+def _measure_pairs(plan: Plan, outcomes: Mapping[str, Outcome], tol_overrides: dict[str, dict[str, float]],
+                   ref_cache: dict) -> None:
+    """Each pending pair's status, trajectories and metrics against its aligned reference, for every pair
+    whose two outcomes are in `outcomes` (the others stay pending)."""
     for pair in plan.pairs:
-        if pair.status != "pending":
+        if pair.status != "pending" or pair.model not in outcomes or plan.pair_references[pair.model] not in outcomes:
             continue
         o, ref_o = outcomes[pair.model], outcomes[plan.pair_references[pair.model]]
         pair.status, pair.message, pair.wall_time = o.status, o.message, o.wall_time

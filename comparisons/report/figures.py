@@ -2,27 +2,70 @@
 reference with their error (the headline), one overlay per model or engine, a zoom on one swing
 end, swing-end amplitudes, dissipated energy, work-precision and rolling time vs R/r.
 
-`write_figures` draws them in forked children of the one runner (matplotlib's Agg is
-single-threaded), each PNG written atomically.
+`write_figures` draws them in forked children (matplotlib's Agg is single-threaded), each PNG
+written atomically: `start_figures` forks ``jobs`` children, each taking the next figure from a shared
+counter until none is left and sending back the PNGs' bytes, so that the parent goes on with the
+claims and the regime facts meanwhile (`comparisons.report.comparison.run_comparison`).  matplotlib
+is imported on first use (`warm`), not with this module: a report's runs do not wait for it.
 """
 
 from __future__ import annotations
 
+import io
+import multiprocessing as mp
+import os
 import re
-from dataclasses import dataclass, replace
+import time
+from dataclasses import dataclass, field, replace
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from analytic.trajectory import CHANNELS, Trajectory
 
-from .. import metrics, plotting
-from ..run.runner import Job, run_jobs
+from .. import metrics
+from ..run.runner import Job, fork_job
 from .results import ComparisonResult, PairResult
 from .tables import clearance_rows
 
-plt = plotting.plt
 HEADLINE = "engines_q2.png"
+#: Figures drawn from the claims' numbers: by the parent, once the claims are checked (`PendingFigures.collect`).
+AFTER_CLAIMS = {"rolling_vs_clearance.png"}
+#: The resolution of the report's figures (`comparisons.plotting.DPI`, without importing matplotlib).
+DPI = 110
+
+
+class _Plotting:
+    """`comparisons.plotting` (and so matplotlib, ~1 s), imported when a figure is first drawn."""
+
+    def __getattr__(self, name: str) -> Any:
+        from .. import plotting as module
+
+        return getattr(module, name)
+
+
+plotting = _Plotting()
+
+
+class _Pyplot:
+    def __getattr__(self, name: str) -> Any:
+        return getattr(plotting.plt, name)
+
+
+plt = _Pyplot()
+
+
+def warm() -> None:
+    """Import matplotlib and draw one small figure with text (fonts loaded, caches filled), so that the
+    children forked to draw the report's figures start from there; the runner's idle parent does it."""
+    fig, ax = plt.subplots(figsize=(2, 1.5))
+    ax.plot([0.0, 1.0], [0.0, 1.0], label="warm-up")
+    ax.set_title("warm-up")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(io.BytesIO(), dpi=DPI, format="png")
+    plt.close(fig)
 
 
 def _decimate(tr: Trajectory, n: int = 20000) -> Trajectory:
@@ -311,11 +354,8 @@ class FigureInfo:
     caption: str
 
 
-def write_figures(result: ComparisonResult, figdir: Path, jobs: int = 2, dpi: int = plotting.DPI) -> list[FigureInfo]:
-    """Every figure as a PNG in `figdir`, drawn by `jobs` processes; PNGs there that this report does
-    not draw are removed afterwards (each PNG is replaced atomically, so an interrupted run never
-    leaves a half-written or missing figure)."""
-    figdir.mkdir(parents=True, exist_ok=True)
+def _specs(result: ComparisonResult) -> list[tuple]:
+    """(file name, title, figure function, caption) of every figure the report may draw."""
     specs = [
         (HEADLINE, "Engines against the reference", figure_engines,
          "Top: pendulum angle q2 of every engine over the reference; bottom: each engine's q2 error against the "
@@ -338,24 +378,109 @@ def write_figures(result: ComparisonResult, figdir: Path, jobs: int = 2, dpi: in
     for p in result.ok_pairs():
         specs.append((f"pair_{_slug(p.model)}.png", f"{p.model} vs reference", lambda r, p=p: figure_pair(p),
                       f"{p.model} on the {'aligned ' if p.case_changes else ''}reference: q2, q2 error and q1."))
-    def render(index: int) -> str:
-        """'' when drawn, 'none' when there is nothing to draw, else the error."""
-        name, _, make, _ = specs[index]
-        try:
-            fig = make(result)
-        except Exception as exc:  # a figure that cannot be drawn is noted, not fatal
-            return f"{type(exc).__name__}: {exc}"
-        if fig is None:
-            return "none"
-        plotting.save(fig, figdir / name, dpi=dpi)
-        return ""
+    return specs
 
-    outcomes = run_jobs([Job(spec[0], render, (i,), label=f"figure {spec[0]}") for i, spec in enumerate(specs)],
-                        workers=jobs, timeout=None)
-    status = [o.value if o.ok else f"figure worker failed: {o.message}" for o in (outcomes[s[0]] for s in specs)]
-    drawn = {name for (name, *_), st in zip(specs, status) if st == ""}
+
+def _render(result: ComparisonResult, spec: tuple, dpi: int) -> tuple[str, bytes]:
+    """('', the PNG's bytes) when drawn, ('none', b'') when there is nothing to draw, else (the error, b'')."""
+    try:
+        fig = spec[2](result)
+    except Exception as exc:  # a figure that cannot be drawn is noted, not fatal
+        return f"{type(exc).__name__}: {exc}", b""
+    if fig is None:
+        return "none", b""
+    buf = io.BytesIO()
+    try:
+        fig.savefig(buf, dpi=dpi, format="png")
+    except Exception as exc:
+        return f"{type(exc).__name__}: {exc}", b""
+    finally:
+        plt.close(fig)
+    return "", buf.getvalue()
+
+
+def _draw_share(result: ComparisonResult, specs: list[tuple], order: list[int], dpi: int, counter,
+                lock) -> dict[int, tuple[str, bytes]]:
+    """A child's share: the next figure of `order` not yet taken (the shared counter), until none is left."""
+    out = {}
+    while True:
+        with lock:
+            k = counter.value
+            counter.value = k + 1
+        if k >= len(order):
+            return out
+        out[order[k]] = _render(result, specs[order[k]], dpi)
+
+
+@dataclass
+class PendingFigures:
+    """Figures being drawn in forked children (`start_figures`); `collect` waits for them."""
+
+    result: ComparisonResult
+    dpi: int
+    specs: list[tuple]
+    children: list = field(default_factory=list)
+    started: float = field(default_factory=time.perf_counter)
+
+    def cancel(self) -> None:
+        for child in self.children:
+            child.kill()
+        self.children = []
+
+    def collect(self) -> list[tuple[str, bytes]]:
+        """(status, PNG bytes) per spec: the figures left to this process (those of `AFTER_CLAIMS`, all of
+        them without children) drawn first, then the children's; one a child could not return is drawn here."""
+        drawn = {i: _render(self.result, spec, self.dpi) for i, spec in enumerate(self.specs)
+                 if not self.children or spec[0] in AFTER_CLAIMS}
+        for child in self.children:
+            try:
+                value = child.wait()
+            finally:
+                child.kill()
+            if isinstance(value, dict):
+                drawn.update(value)
+        self.children = []
+        return [drawn[i] if i in drawn else _render(self.result, spec, self.dpi) for i, spec in enumerate(self.specs)]
+
+
+def start_figures(result: ComparisonResult, jobs: int = 2, dpi: int = DPI) -> PendingFigures:
+    """Start drawing every figure of `result` in `jobs` forked children (here, at `collect`, without fork
+    or with ``jobs <= 1``); the result must not change meanwhile (the children see it as it is now)."""
+    specs = _specs(result)
+    pending = PendingFigures(result, dpi, specs)
+    if jobs <= 1 or "fork" not in mp.get_all_start_methods():
+        return pending
+    warm()  # once here: every child inherits the loaded fonts and caches
+    ctx = mp.get_context("fork")
+    counter, lock = ctx.RawValue("i", 0), ctx.Lock()
+    order = [i for i, spec in enumerate(specs) if spec[0] not in AFTER_CLAIMS]
+    for k in range(min(jobs, len(order))):
+        pending.children.append(fork_job(Job(f"figures-{k}", _draw_share, (result, specs, order, dpi, counter, lock),
+                                             label="figures")))
+    return pending
+
+
+def write_figures(result: ComparisonResult, figdir: Path, jobs: int = 2, dpi: int = DPI,
+                  pending: PendingFigures | None = None) -> list[FigureInfo]:
+    """Every figure as a PNG in `figdir`, drawn by `jobs` processes (or taken from `pending`, started
+    earlier with `start_figures`); PNGs there that this report does not draw are removed afterwards
+    (each PNG is replaced atomically, so an interrupted run never leaves a half-written or missing figure)."""
+    figdir.mkdir(parents=True, exist_ok=True)
+    if pending is not None and pending.dpi != dpi:
+        pending.cancel()
+        pending = None
+    if pending is None:
+        pending = start_figures(result, jobs=jobs, dpi=dpi)
+    specs = pending.specs
+    drawn = pending.collect()
+    status = []
+    for (name, *_), (st, png) in zip(specs, drawn):
+        if st == "":
+            _atomic_write_bytes(figdir / name, png)
+        status.append(st)
+    names = {name for (name, *_), st in zip(specs, status) if st == ""}
     for stale in figdir.glob("*.png"):
-        if stale.name not in drawn:
+        if stale.name not in names:
             stale.unlink()
     out = []
     for (name, title, _, caption), st in zip(specs, status):
@@ -364,6 +489,11 @@ def write_figures(result: ComparisonResult, figdir: Path, jobs: int = 2, dpi: in
         out.append(FigureInfo(f"figures/{name}", title, caption) if st == "" else FigureInfo("", title, f"not drawn: {st}"))
     return out
 
+
+def _atomic_write_bytes(path: Path, data: bytes) -> None:
+    tmp = path.with_name(f".{path.stem}.tmp{path.suffix}")
+    tmp.write_bytes(data)
+    os.replace(tmp, path)
 
 
 def _slug(name: str) -> str:

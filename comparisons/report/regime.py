@@ -45,15 +45,25 @@ def painleve_floor(case: Case) -> float:
     return 1.0 - case.mu_kinetic / mu_star
 
 
+def painleve_ratios(case: Case, q1: np.ndarray, q2: np.ndarray, friction_dir: np.ndarray) -> np.ndarray:
+    """`coulomb.painleve_ratio` at every sample at once: the same operations in the same order (so the same
+    values to the last bit; `tests/comparisons` checks it), without a compiled call per sample (~0.5 s on a
+    15 s run, and the kernel's load in a fresh process)."""
+    p = coulomb.params(case)
+    m, J, r, L, mu_k = (p[i] for i in (coulomb._M, coulomb._J, coulomb._R_J, coulomb._L, coulomb._MUK))
+    d = q2 - q1
+    sd, cd = np.sin(d), np.cos(d)
+    k = friction_dir * mu_k
+    return (m * L * L * sd * sd + k * m * L * sd * (L * cd - r) + J) / (J + m * L * L * sd * sd)
+
+
 def smallest_painleve_ratio(case: Case, tr: Trajectory) -> tuple[float, float] | None:
     """(ratio, t): the smallest `coulomb.painleve_ratio` at the reference's sliding and transition samples,
     with the friction direction acting there (None if it never slides)."""
     sel = np.flatnonzero((tr.phase != "rolling") & (tr.friction_torque != 0))
     if not sel.size:
         return None
-    p = coulomb.params(case)
-    fdir = np.sign(tr.friction_torque[sel])
-    ratios = np.array([coulomb.painleve_ratio(tr.q1[i], tr.q2[i], f, p) for i, f in zip(sel, fdir)])
+    ratios = painleve_ratios(case, tr.q1[sel], tr.q2[sel], np.sign(tr.friction_torque[sel]))
     k = int(np.argmin(ratios))
     return float(ratios[k]), float(tr.t[sel[k]])
 

@@ -81,6 +81,11 @@ class ComparisonResult:
     claims: list[Any] = field(default_factory=list)
     regime: list[Any] = field(default_factory=list)  # `regime.RegimeFact`s of the reference on the case
     sensitivity: dict[str, Any] = field(default_factory=dict)  # `sensitivity.Study` per engine with a committed study
+    pending_figures: Any = field(default=None, repr=False, compare=False)  # `figures.PendingFigures`, drawing
+    assembled_at: float | None = field(default=None, repr=False, compare=False)  # perf_counter() when assembled
+
+    def __getstate__(self) -> dict[str, Any]:
+        return {**self.__dict__, "pending_figures": None}  # its children's handles stay in this process
 
     @property
     def reference(self) -> Trajectory | None:

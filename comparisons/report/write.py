@@ -9,9 +9,9 @@ from pathlib import Path
 
 from analytic.trajectory import atomic_write
 
-from .. import plotting
+from ..run.provenance import process_age
 from .document import dumps, metrics_document
-from .figures import FigureInfo, write_figures
+from .figures import DPI, FigureInfo, write_figures
 from .html import report_html
 from .markdown import readme_snippet, report_markdown
 from .results import ComparisonResult
@@ -26,14 +26,32 @@ class ReportFiles:
 
 
 def write_report(result: ComparisonResult, outdir: str | Path, snippet: str | Path | None = None,
-                 snippet_root: str | Path | None = None, jobs: int | None = None, dpi: int = plotting.DPI) -> ReportFiles:
-    """Write figures (at `dpi`), metrics.json, report.md and index.html into `outdir` (and the README snippet if asked)."""
+                 snippet_root: str | Path | None = None, jobs: int | None = None, dpi: int = DPI) -> ReportFiles:
+    """Write figures (at `dpi`), metrics.json, report.md and index.html into `outdir` (and the README snippet if asked).
+
+    ``volatile.timing`` gets the figures' wall time (from their start, which `run_comparison(figures=True)`
+    moves before the claims), the total, and the overhead: the process's wall time so far (``process_wall_time_s``)
+    and the comparison's own (``total_wall_time_s``) minus the sum of the `simulate()` calls' wall times over
+    the workers (``overhead_s``, ``overhead_inside_s``)."""
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
-    figures = write_figures(result, outdir / "figures", jobs=result.timing.get("jobs", 2) if jobs is None else jobs, dpi=dpi)
-    result.timing["figures_wall_time_s"] = time.perf_counter() - t0
-    result.timing["total_wall_time_s"] = result.timing.get("comparison_wall_time_s", result.timing["total_wall_time_s"]) + result.timing["figures_wall_time_s"]
+    pending, result.pending_figures = result.pending_figures, None
+    jobs = result.timing.get("jobs", 2) if jobs is None else jobs
+    figures = write_figures(result, outdir / "figures", jobs=jobs, dpi=dpi, pending=pending)
+    t1 = time.perf_counter()
+    timing = result.timing
+    early = pending is not None and pending.dpi == dpi
+    timing["figures_wall_time_s"] = t1 - (pending.started if early else t0)
+    after = t1 - result.assembled_at if early and result.assembled_at is not None else t1 - t0
+    timing["total_wall_time_s"] = timing.get("comparison_wall_time_s", timing["total_wall_time_s"]) + after
+    sims = timing.get("simulate_wall_time_sum_s")
+    if sims is not None:
+        per_worker = sims / max(1, timing.get("jobs", jobs))
+        age = process_age()
+        timing["process_wall_time_s"] = age
+        timing["overhead_s"] = None if age is None else age - per_worker
+        timing["overhead_inside_s"] = timing["total_wall_time_s"] - per_worker
     doc = metrics_document(result, figures)
     atomic_write(outdir / "metrics.json", dumps(doc))
     atomic_write(outdir / "report.md", report_markdown(result, figures))

@@ -65,6 +65,18 @@ def engine_package(name: str) -> dict[str, str]:
             "file": str(Path(spec.origin).resolve()) if spec and spec.origin else ""}
 
 
+def process_age() -> float | None:
+    """Seconds since this process started (Linux: from ``/proc``), None where that cannot be read."""
+    try:
+        with open("/proc/self/stat") as f:
+            start_ticks = int(f.read().rsplit(")", 1)[1].split()[19])
+        with open("/proc/uptime") as f:
+            uptime = float(f.read().split()[0])
+        return uptime - start_ticks / os.sysconf("SC_CLK_TCK")
+    except (OSError, ValueError, IndexError):
+        return None
+
+
 def machine_info() -> dict[str, Any]:
     return {"platform": platform.platform(), "machine": platform.machine(), "processor": platform.processor() or "unknown",
             "cpu_count": os.cpu_count(), "python": sys.version.split()[0], "implementation": platform.python_implementation()}

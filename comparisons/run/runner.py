@@ -96,6 +96,11 @@ def failure(name: str, exc: BaseException, wall: float, timeout: float | None = 
 
 
 # --------------------------------------------------------------------------- one simulation, here
+#: The wall time of the last `simulate()` call of `run_here` in this process, around that call alone (no
+#: registry look-up, no transfer): what a report's overhead is measured against (`Outcome.simulate_wall`).
+_last_simulate_wall: list[float | None] = [None]
+
+
 def run_here(name: str, case: Case, t_end: float, progress: Progress | None = None, timeout: float | None = None,
              **options: Any) -> Trajectory | RunFailure:
     """`registry.get(name).simulate(case, t_end, **options)` in this process, never raising."""
@@ -115,7 +120,11 @@ def run_here(name: str, case: Case, t_end: float, progress: Progress | None = No
         if _accepts_progress(getattr(sim, "run", None) or sim.simulate):
             opts["progress"] = report
         registry.check_options(sim, opts)
-        return sim.simulate(case, t_end=t_end, **opts)
+        t0 = time.perf_counter()
+        try:
+            return sim.simulate(case, t_end=t_end, **opts)
+        finally:
+            _last_simulate_wall[0] = time.perf_counter() - t0
     except _Timeout:
         return _timeout_failure(name, timeout, time.perf_counter() - wall0)
     except Exception as exc:
@@ -189,6 +198,7 @@ class Outcome:
     message: str
     value: Any
     wall_time: float
+    simulate_wall: float | None = None  # a simulation's simulate() call alone, timed in the worker
 
     @property
     def ok(self) -> bool:
@@ -199,8 +209,14 @@ class Outcome:
         return self.value if isinstance(self.value, Trajectory) else None
 
 
-def outcome(job: Job, result: Any, wall: float) -> Outcome:
+def outcome(job: Job, result: Any, wall: float, simulate_wall: float | None = None) -> Outcome:
     """A job's result as its outcome: a failure's kind, a NaN or an early stop (trajectory kept)."""
+    o = _outcome(job, result, wall)
+    o.simulate_wall = simulate_wall
+    return o
+
+
+def _outcome(job: Job, result: Any, wall: float) -> Outcome:
     if isinstance(result, RunFailure):
         status = result.kind if result.kind in ("timeout", "unavailable") else "failed"
         return Outcome(job.key, status, result.message, result, result.wall_time)
@@ -227,10 +243,11 @@ def _throttled(send: Callable[[tuple], None]) -> Progress:
 
 
 def serve(job: Job, conn) -> None:
-    """The child's side: run `job`, send progress and then ``("done", result)`` on `conn`."""
+    """The child's side: run `job`, send progress and then ``("done", result, simulate_wall)`` on `conn`."""
+    _last_simulate_wall[0] = None
     result = job(_throttled(conn.send))
     try:
-        conn.send(("done", result))
+        conn.send(("done", result, _last_simulate_wall[0]))
     except Exception as exc:  # e.g. an unpicklable result
         conn.send(("done", RunFailure(job.name, "exception", f"result not transferable: {type(exc).__name__}: {exc}", 0.0)))
     finally:
@@ -244,6 +261,7 @@ class _Child:
     def __init__(self, job: Job, timeout: float | None, progress: Progress | None):
         self.job, self.timeout, self._progress = job, timeout, progress
         self._wall0 = time.perf_counter()
+        self.simulate_wall: float | None = None
 
     @property
     def wall(self) -> float:
@@ -266,6 +284,7 @@ class _Child:
                     self._progress(msg[1], msg[2])
                 continue
             self.kill()
+            self.simulate_wall = msg[2] if len(msg) > 2 else None
             return msg[1]
         if not alive:
             code = self._reap()
@@ -337,12 +356,14 @@ class _Fresh(_Child):
         self._conn.close()
 
 
-def warm_up(jobs: Sequence[Job]) -> None:
+def warm_up(jobs: Sequence[Job], seen: set | None = None) -> None:
     """Run each reference model of `jobs` once, briefly, before forking: the compiled (numba) kernels
-    are then loaded once here and shared, instead of loaded from the cache in every child (~1 s each)."""
+    are then loaded once here and shared, instead of loaded from the cache in every child (~1 s each).
+    `run_jobs` calls it just before it forks a model's first job, so that the loading overlaps the
+    engines' runs (the heaviest, started first) instead of delaying them; `seen` holds the models done."""
     from . import registry
 
-    seen = set()
+    seen = set() if seen is None else seen
     for job in jobs:
         if job.model is None or job.model in seen or registry.kind(job.model) != "model":
             continue
@@ -367,27 +388,28 @@ def run_jobs(jobs: Sequence[Job], workers: int = 2, timeout: float | None = 120.
     def reporter(job: Job) -> Progress:
         return lambda t, t_end: hook("progress", job, {"t": t, "t_end": t_end})
 
-    def done(job: Job, result: Any, wall: float) -> None:
-        out[job.key] = o = outcome(job, result, wall)
+    def done(job: Job, result: Any, wall: float, simulate_wall: float | None = None) -> None:
+        out[job.key] = o = outcome(job, result, wall, simulate_wall)
         hook("done", job, {"outcome": o})
 
     if mode == "here" or (mode == "fork" and (workers <= 1 or "fork" not in mp.get_all_start_methods())):
         for job in order:
             hook("start", job, {})
             wall0 = time.perf_counter()
+            _last_simulate_wall[0] = None
             if job.target is run_here:
                 result = run_here(*job.args, progress=reporter(job), timeout=timeout, **job.kwargs)
             else:
                 result = job(reporter(job))
-            done(job, result, time.perf_counter() - wall0)
+            done(job, result, time.perf_counter() - wall0, _last_simulate_wall[0])
         return out
-    if mode == "fork":
-        warm_up(order)
-    pending, running = list(order), {}
+    pending, running, warmed = list(order), {}, set()
     try:
         while pending or running:
             while pending and len(running) < max(1, workers):
                 job = pending.pop(0)
+                if mode == "fork":
+                    warm_up([job], warmed)
                 child = _Fork(job, timeout, reporter(job)) if mode == "fork" else _Fresh(job, timeout, reporter(job), env)
                 running[job.key] = child
                 hook("start", job, {})
@@ -396,11 +418,17 @@ def run_jobs(jobs: Sequence[Job], workers: int = 2, timeout: float | None = 120.
                 result = child.poll()
                 if result is not None:
                     del running[key]
-                    done(child.job, result, child.wall)
+                    done(child.job, result, child.wall, child.simulate_wall)
     finally:
         for child in running.values():
             child.kill()
     return out
+
+
+def fork_job(job: Job, timeout: float | None = None, progress: Progress | None = None) -> _Child:
+    """Start `job` in a forked child now and return its handle: ``wait()`` blocks for the result (a
+    `RunFailure` if the child failed), ``kill()`` ends and reaps it; the caller goes on meanwhile."""
+    return _Fork(job, timeout, progress)
 
 
 def run_isolated(name: str, case: Case, t_end: float, timeout: float | None = None, progress: Progress | None = None,

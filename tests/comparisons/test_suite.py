@@ -224,3 +224,21 @@ def test_committed_suite_matches_the_readme():
     assert body in readme, "README.md does not show reports/SUITE_SNIPPET.md"
     size = sum(f.stat().st_size for f in (ROOT / "reports" / "suite").rglob("*") if f.is_file() and "runs" not in f.parts)
     assert size < 15e6
+
+
+def test_painleve_ratios_equal_the_per_sample_ratio_to_the_bit():
+    """The regime facts' vectorized Painlevé ratio is `coulomb.painleve_ratio` at every sample, bit for bit."""
+    import numpy as np
+
+    from analytic.equations import coulomb
+    from comparisons import load_case, simulate
+    from comparisons.report.regime import painleve_ratios
+
+    case = load_case("paper")
+    tr = simulate("coulomb", case, t_end=0.3)
+    sel = np.flatnonzero((tr.phase != "rolling") & (tr.friction_torque != 0))
+    fdir = np.sign(tr.friction_torque[sel])
+    p = coulomb.params(case)
+    one = np.array([coulomb.painleve_ratio(tr.q1[i], tr.q2[i], f, p) for i, f in zip(sel, fdir)])
+    assert sel.size > 100
+    assert np.array_equal(painleve_ratios(case, tr.q1[sel], tr.q2[sel], fdir), one)
