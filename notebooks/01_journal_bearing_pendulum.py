@@ -46,6 +46,7 @@ import math
 import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.patches import Arc, Circle, FancyArrowPatch, Wedge
+from matplotlib.ticker import FuncFormatter
 
 from comparisons import load_case, metrics, simulate
 from comparisons import plotting
@@ -53,6 +54,18 @@ from comparisons import plotting
 # %matplotlib inline
 
 IN, LBF = 0.0254, 4.4482216152605  # the paper's units, in SI
+
+def as_ms(fig):
+    """The time axis in milliseconds, the legend to the right of the traces."""
+    for a in fig.axes:
+        a.xaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{1e3 * v:g}"))
+        if a.get_legend() is not None:
+            a.get_legend().remove()
+    fig.axes[-1].set_xlabel("t (ms)")
+    handles, labels = fig.axes[0].get_legend_handles_labels()
+    if handles:
+        fig.legend(handles, labels, loc="upper left", bbox_to_anchor=(1.0, 0.97), fontsize=8)
+
 DEG = 180.0 / math.pi
 
 # %% [markdown]
@@ -319,12 +332,25 @@ print(f"q1 swings from 0 to {release.q1[i_q1] * DEG:.1f} deg at t = {1e3 * relea
       f"{release.q2[i_q1] * DEG:.2f} deg), then chatters about {settled.mean() * DEG:.1f} deg (its mean from 10 to 40 ms)")
 print(f"N peaks at {release.normal_force[i_n] / MG:.2f} mg at t = {1e3 * release.t[i_n]:.1f} ms, q1 = {release.q1[i_n] * DEG:.1f} deg, "
       f"where q1' = {release.q1dot[i_n]:.0f} rad/s: (R - r) q1'^2 = {centripetal / case.gravity:.2f} g of it is the centripetal term")
+release_rolls = [(a, b) for a, b in metrics.phase_runs(tr.t, tr.phase, "rolling") if a < 0.02]
+release_failed = [t for t in failed if t < 0.02]
+print("in the first 20 ms: rolling " + ", ".join(f"{1e3 * a:.2f} to {1e3 * b:.2f} ms ({1e3 * (b - a):.2f} ms)" for a, b in release_rolls)
+      + "; failed entries at " + (", ".join(f"{1e3 * t:.2f} ms" for t in release_failed) or "none"))
 fig = plotting.compare([tr], channels=("q1", "q2", "normal_force"), window=(0.0, 0.02), shade=tr)
 fig.axes[-1].axhline(MG, color="k", lw=0.8, ls="--")
 fig.axes[-1].annotate("mg", (0.0185, MG), xytext=(0, 4), textcoords="offset points", fontsize=9)
-_ = fig.axes[0].set_title("The release: the first 20 ms")
+for t in release_failed:
+    for a in fig.axes:
+        a.axvline(t, color=plotting.PHASE_COLOURS["transition"], lw=1.2, ls="-.")
+as_ms(fig)
+_ = fig.axes[0].set_title("The release: the first 20 ms (dash-dotted: the failed entry)")
 
 # %% [markdown]
+# In the figure, the green band is the release's own **roll** (printed above: it is swing end 0's
+# rolling in the table further down, which the report's rolling per swing end leaves out), and the
+# dash-dotted line the **failed entry** of the event log (an entry into rolling that fails at once,
+# straight into a transition).
+#
 # ## Where the contact sits while it slides, and how fast it chatters
 #
 # The contact force is inclined to the normal by the friction angle $\varphi = \arctan\mu_k$ (Fig. 1),
@@ -361,7 +387,8 @@ ax[0].plot(tr.t, offset, lw=0.3, color="k")
 ax[0].set_ylabel("q1 - q2 (deg)")
 ax[0].axhline(math.degrees(math.atan(case.mu_kinetic)), color="C3", lw=0.8, ls="--", label="+-arctan(mu_k)")
 ax[0].axhline(-math.degrees(math.atan(case.mu_kinetic)), color="C3", lw=0.8, ls="--")
-ax[0].set_ylim(-30, 30)
+ax[0].set_ylim(-30, 30)  # the release (q1 - q2 = -45 deg at t = 0) is clipped
+ax[0].set_title("q1 - q2 and N (the release's first milliseconds run off the top panel's scale)", fontsize=9)
 ax[0].legend(loc="upper right")
 ax[1].plot(tr.t, tr.normal_force / MG, lw=0.3, color="C2")
 ax[1].set_ylabel("N / mg")
@@ -392,9 +419,13 @@ def zoom(k=2, half_width_ms=50.0):
     """q1, q2, slip speed and N around swing end number k, phases shaded."""
     te, h = ends.t[k], half_width_ms / 1e3
     fig = plotting.compare([tr], channels=("q1", "q2", "slip", "normal_force"), window=(te - h, te + h), shade=tr)
-    fig.axes[0].set_title(f"swing end {k} at t = {te:.3f} s")
+    fig.axes[0].set_title(f"swing end {k} at t = {te:.3f} s (dash-dotted: transitions, too brief to see shaded)")
+    transitions = [a for a, b in metrics.phase_runs(tr.t, tr.phase, "transition") if te - h < a < te + h]
     for a in fig.axes:
         a.axvline(te, color="k", lw=0.8, ls=":")
+        for t0 in transitions:
+            a.axvline(t0, color=plotting.PHASE_COLOURS["transition"], lw=1.2, ls="-.")
+    as_ms(fig)
     return fig
 
 
@@ -410,8 +441,8 @@ fig = zoom(2)
 # 3. The next trough that reaches zero starts the long **rolling** phase, here shortly before
 #    q2' = 0.  q1 now runs 500 times faster than q2, from one side of the load line to the other,
 #    while the friction force needed to roll grows.
-# 4. At |F| = mu_s N the contact breaks away: a short **transition** (orange), then sliding the
-#    other way, the chatter starting again.
+# 4. At |F| = mu_s N the contact breaks away: a short **transition** (orange; it lasts a sample
+#    or two, so a dash-dotted line marks it), then sliding the other way, the chatter starting again.
 #
 # With a live kernel, the sliders below pick another swing end and the width of the window.
 
@@ -461,9 +492,11 @@ for k, te in enumerate(ends.t):
     print(f"{k:2d}   {side}  {te:7.3f}  {abs(ends.q2[k]) * DEG:7.2f} deg  {1e3 * per_end[k]:6.2f} ms  {n_phases[k]:4d}"
           f"      {1e3 * long_start[k]:+6.2f} .. {1e3 * long_end[k]:+6.2f}")
 after = slice(1, None)  # the swing ends after the release
-chatter_periods = per_end[after] * metrics.motion_summary(case, tr)["q1_frequency_hz"]
+f_mean = metrics.motion_summary(case, tr)["q1_frequency_hz"]
+chatter_periods = per_end[after] * f_mean
 print(f"after the release: {1e3 * per_end[after].min():.1f} to {1e3 * per_end[after].max():.1f} ms per swing end, "
-      f"{chatter_periods.min():.1f} to {chatter_periods.max():.1f} periods of the chatter (its mean frequency while sliding)")
+      f"{chatter_periods.min():.1f} to {chatter_periods.max():.1f} periods of the chatter (its mean frequency while sliding over "
+      f"the 15 s, {f_mean:.0f} Hz; the {f_measured:.0f} Hz above is the 0.1 to 0.7 s stretch, through the bottom of the first swing)")
 inner_k = np.arange(2, len(ends) - 1)  # swing ends with two neighbours after the release
 longer = [k for k in inner_k if per_end[k] > max(per_end[k - 1], per_end[k + 1])]
 shorter = [k for k in inner_k if per_end[k] < min(per_end[k - 1], per_end[k + 1])]
@@ -536,7 +569,8 @@ fig.tight_layout()
 # ## Exercises
 #
 # **1.**  Derive the chatter frequency $f_1 = \frac{1}{2\pi}\sqrt{g\,(mL^2+J)/((R-r)\,J)}$ from Eqs. 2-3
-# without friction, linearized about $q_1 = q_2 = 0$.  Why does the journal's own inertia J appear?
+# without friction, linearized about $q_1 = q_2 = 0$.  Why does J, the pendulum's centroidal inertia (the
+# whole body B about its mass centre B*, printed at the top), appear?
 #
 # <details><summary>Answer</summary>
 #
@@ -581,11 +615,15 @@ fig.tight_layout()
 #
 # Over a half swing from A to A' the pendulum loses $mgL(\cos A' - \cos A)$ of potential energy to
 # the friction work $\tau(A + A')$.  For small swings $\cos A \approx 1 - A^2/2$, so
-# $mgL(A^2 - A'^2)/2 = \tau(A + A')$, and $A - A' = 2\tau/(mgL)$.  The cell below prints the prediction
-# and the run's mean loss: the run loses more, because the bearing carries more than mg over most
-# of the angle a swing covers (N / mg above: it drops below 1 only near the swing ends; the cell
-# prints the share), so the Coulomb torque is larger than the quasi-static one.  Notebook 2
-# measures the torque that actually dissipates the energy.
+# $mgL(A^2 - A'^2)/2 = \tau(A + A')$, and $A - A' = 2\tau/(mgL)$.  These swings are not small (45 down
+# to below 30 deg): keeping $\cos A' - \cos A \approx \sin A\,(A - A')$ gives
+# $A - A' \approx \frac{2\tau}{mgL}\,\frac{A}{\sin A}$, the **large-amplitude factor** $A/\sin A$ a few to
+# ten per cent above 1 here (printed).  The cell below prints both predictions and the run's mean
+# loss: the run loses more still, because the bearing carries more than mg over most of the angle
+# a swing covers (N / mg above: it drops below 1 only near the swing ends; the cell prints the
+# share), so the Coulomb torque is larger than the quasi-static one.  With the torque that actually
+# dissipates the energy, the friction work over the angle travelled (notebook 2), and the factor,
+# the prediction meets the run's loss (printed).
 #
 # </details>
 
@@ -610,8 +648,14 @@ print(f"   at the break-aways q1' / (2 pi f) = {DEG * np.median(launch):.1f} deg
       f"{metrics.motion_summary(case, tr)['q1_frequency_hz'] * np.mean(np.diff(ends.t)):.0f} chatter periods")
 quasi_static = case.mu_kinetic * case.journal_radius * MG / math.sqrt(1 + case.mu_kinetic**2)
 predicted = 2 * quasi_static / (MG * case.arm_length)
-print(f"3. 2 tau / (m g L) = {predicted * DEG:.3f} deg per half swing with tau = {quasi_static:.4f} N m; "
+mid = 0.5 * (np.abs(ends.q2[1:]) + np.abs(ends.q2[:-1]))  # each half swing's mean amplitude
+amplitude_factor = mid / np.sin(mid)
+effective = -tr.friction_work[-1] / np.trapezoid(np.abs(tr.q2dot), tr.t)  # friction work / angle travelled
+print(f"3. 2 tau / (m g L) = {predicted * DEG:.3f} deg per half swing with tau = {quasi_static:.4f} N m; x A / sin A "
+      f"({amplitude_factor.min():.3f} to {amplitude_factor.max():.3f}): {predicted * amplitude_factor.mean() * DEG:.3f} deg; "
       f"the run loses {metrics.motion_summary(case, tr)['mean_loss_per_half_swing_deg']:.3f} deg per half swing (mean)")
+print(f"   with the effective torque {effective:.4f} N m and the factor: "
+      f"{2 * effective / (MG * case.arm_length) * amplitude_factor.mean() * DEG:.3f} deg")
 half = tr.window(ends.t[1], ends.t[2])  # the second half swing, clear of the release
 turned = np.abs(np.diff(half.q2))
 above = metrics.slow_part(half.normal_force, dt, f1)[1:] > MG

@@ -92,10 +92,11 @@ print(f"power law: k = {case.viscous_exponent}, eta = {case.lubricant_viscosity:
 # $\varphi = \arctan\mu_k$.  The normal passes through the journal's centre O', so the contact force's
 # line of action misses O' by $r\sin\varphi$: it is **tangent to a circle of radius $r\sin\varphi$ about
 # O'**.  For small $\mu_k$, $r\sin\varphi = \mu_k r/\sqrt{1+\mu_k^2} \approx \mu_k r$.  The journal is light
-# and moves slowly, so the contact force balances the load $\mathbf R$ the pendulum puts on it: the
-# load's line of action is the same tangent, and the friction torque about O' is
-# $\lvert\mathbf R\rvert$ times the circle's radius, wherever the contact point is.  That is Eq. 14: no
-# contact point, no q1, only $\lvert\mathbf R\rvert$ (Eq. 13), with the paper's radius $\mu_k r$.
+# and moves slowly, so the contact force balances the load $\mathbf P$ the pendulum puts on it (the
+# paper calls it $\mathbf R$; here R is the bearing's radius only): the load's line of action is the
+# same tangent, and the friction torque about O' is $\lvert\mathbf P\rvert$ times the circle's
+# radius, wherever the contact point is.  That is Eq. 14: no contact point, no q1, only
+# $\lvert\mathbf P\rvert$ (the paper's $\lvert\mathbf R\rvert$, Eq. 13), with the paper's radius $\mu_k r$.
 
 # %%
 def draw_friction_circle(q1=math.radians(28.0), mu=0.35, r=1.0, R=1.08):
@@ -126,7 +127,7 @@ def draw_friction_circle(q1=math.radians(28.0), mu=0.35, r=1.0, R=1.08):
     arrow(C, -0.55 * a1, "C2", "N", (-0.14, -0.02))
     arrow(C, 0.55 * mu * a2, "C1", "F", (0.03, -0.08))
     arrow(C, 0.55 / math.cos(phi) * u, "C4", "N + F", (0.05, 0.02), lw=2.2)
-    arrow(T + 0.9 * u, -0.55 / math.cos(phi) * u, "k", "load R on the journal", (0.06, 0.3), lw=2.2)
+    arrow(T + 0.9 * u, -0.55 / math.cos(phi) * u, "k", "load P on the journal", (0.06, 0.3), lw=2.2)
     normal = math.degrees(math.atan2(-a1[1], -a1[0]))
     ax.add_patch(Arc(C, 0.7, 0.7, theta1=normal - math.degrees(phi), theta2=normal, color="C4", lw=1.2))
     ax.annotate("φ", C - 0.42 * a1 + 0.06 * a2, color="C4", fontsize=13)
@@ -164,7 +165,10 @@ runs = {name: simulate(name, case, t_end=15.0) for name in MODELS}
 fig = plotting.paper_figure_3(list(runs.values()))
 for line in fig.axes[0].get_lines():  # the notebook's colours, one per model in every figure
     line.set_color(COLOURS.get(line.get_label(), line.get_color()))
-_ = fig.axes[0].legend(loc="upper right", fontsize=8)
+fig.axes[0].set_title("Pendulum motion with each friction model (paper Fig. 3, plus the power law)")
+if fig.axes[0].get_legend() is not None:  # the legend outside, off the last peaks where the curves separate
+    fig.axes[0].get_legend().remove()
+_ = fig.legend(*fig.axes[0].get_legend_handles_labels(), loc="upper left", bbox_to_anchor=(1.0, 0.93), fontsize=8)
 
 # %% [markdown]
 # The paper calls these curves "essentially the same".  At the first swings they are; after 15 s
@@ -297,7 +301,7 @@ for te in (t1, t2):
     ax.axvline(te, color="0.4", lw=0.8, ls="--")
 ax.set_xlabel("t (s)")
 ax.set_ylabel("friction torque opposing q' (N m)")
-ax.set_title("Friction torque on the pendulum from one swing end to the next (dashed)")
+ax.set_title("Friction torque on the pendulum from one swing end to the next (dashed verticals: swing ends)")
 ax.legend(fontsize=8, loc="lower center", ncol=3)
 ax.grid(alpha=0.3)
 fig.tight_layout()
@@ -311,8 +315,14 @@ print(f"Coulomb while rolling: torque opposing q' down to {opposing[rolling].min
       f"F / N from {ratio_fn.min():+.3f} to {ratio_fn.max():+.3f} (|F| / N <= mu_s = {case.mu_static})")
 wd = runs["dahl"].window(t1 - 0.03, t2 + 0.03)
 dahl_opposing = -np.sign(wd.q2dot) * wd.friction_torque
-print(f"Dahl after a reversal: down to {dahl_opposing.min():+.4f} N m, negative for "
+print(f"Dahl after a reversal: down to {dahl_opposing.min():+.4f} N m (tau_s = {case.dahl_saturation_torque:.4f} N m), negative for "
       f"{1e3 * np.sum(dahl_opposing < 0) * metrics.sampling_step(wd) / 2:.1f} ms per swing end")
+swing = np.abs(w.q2) / np.abs(w.q2).max()
+sliding_w = w.phase == "sliding"
+torque_ends = float(np.median(opposing[sliding_w & (swing > 0.9)]))  # sliding, near the swing ends
+torque_bottom = float(np.median(opposing[sliding_w & (swing < 0.1)]))  # sliding, through the bottom of the swing
+print(f"Coulomb's torque while sliding (median): {torque_ends:.4f} N m near the swing ends (|q2| > 0.9 of the swing), "
+      f"{torque_bottom:.4f} N m through the bottom (|q2| < 0.1 of it); the quasi-static torque {quasi_static:.4f} N m")
 
 # %% [markdown]
 # **Coulomb's dip below zero** is the rolling phase at each swing end.  While the contact rolls, F
@@ -321,8 +331,10 @@ print(f"Dahl after a reversal: down to {dahl_opposing.min():+.4f} N m, negative 
 # just after q2' = 0 it *helps* the motion (the negative torque), swings through zero as the contact
 # rolls across, and reaches $\mu_s N$ on the other side at the break-away (the printed F / N range).
 # The one-angle laws have no such phase.  The friction circle's torque switches sign with q', the
-# viscous laws' pass through zero with it; Dahl's lags the reversal for a moment, the time its stiff
-# spring needs to turn round (the small dip of the orange curve, printed), and then saturates.
+# viscous laws' pass through zero with it.  Dahl's lags the reversal: for a brief moment (the printed
+# milliseconds) it dips all the way to $-\tau_s$ (the orange curve's full-depth dip, printed): until
+# its stiff spring has turned round, the old torque acts *with* the new motion; then it saturates
+# on the other side.
 #
 # ## How big is the Coulomb torque?
 #
@@ -334,10 +346,18 @@ print(f"Dahl after a reversal: down to {dahl_opposing.min():+.4f} N m, negative 
 #
 # (the dotted line above).  The paper's Dahl saturation torque $\tau_s$ is smaller than that (the
 # ratio is printed below): its Dahl pendulum *must* decay more slowly than its Coulomb pendulum,
-# and it does.  The figure also shows that $\tau_C$ is still too low: while the pendulum swings, the
-# bearing carries the centripetal load as well as the weight (N / mg up to about 1.5 at the bottom
-# of the first swing, notebook 1), so the torque the Coulomb contact actually applies is larger.
-# The torque that dissipates Coulomb's energy is the energy lost over the angle travelled:
+# and it does.  The figure also shows that $\tau_C$ is not Coulomb's torque: it is too low through
+# the bottom of the swing, where the bearing carries the centripetal load as well as the weight (N /
+# mg up to about 1.5 at the bottom of the first swing, notebook 1), too high near the swing ends,
+# where the pendulum is slow and N falls below mg (the printed medians), and too low on average.
+# The torque that dissipates Coulomb's energy, its average, is the energy lost over the angle
+# travelled (below).
+#
+# To turn a torque into a loss per half swing, mind the **large-amplitude factor**.  A constant
+# torque $\tau$ takes, over a half swing from A to A', $mgL(\cos A' - \cos A) = \tau(A + A')$, so
+# $A - A' \approx \frac{2\tau}{mgL}\,\frac{A}{\sin A}$: the small-swing $2\tau/(mgL)$ (notebook 1,
+# exercise 3) times $A/\sin A$, which is larger than 1 and grows with A (the cell prints it at the
+# first and last swing ends).  With the effective torque it gives Coulomb's measured loss:
 
 # %%
 travel = np.trapezoid(np.abs(coulomb.q2dot), coulomb.t)  # rad travelled by the pendulum in 15 s
@@ -348,6 +368,14 @@ print(f"Coulomb run: friction work / angle travelled       {effective:.4f} N m (
 print(f"paper's Dahl tau_s                                 {case.dahl_saturation_torque:.4f} N m ({case.dahl_saturation_torque / IN_LBF:.3f} in lbf): "
       f"{100 * case.dahl_saturation_torque / quasi_static:.0f} % of the quasi-static torque, "
       f"{100 * case.dahl_saturation_torque / effective:.0f} % of the effective one")
+mid = 0.5 * (a_ref[1:] + a_ref[:-1])  # each half swing's mean amplitude
+amplitude_factor = mid / np.sin(mid)
+loss_effective = 2 * effective / (MG * case.arm_length) * amplitude_factor * DEG  # deg per half swing
+loss_measured = -np.diff(a_ref) * DEG
+print(f"A / sin A: {amplitude_factor[0]:.3f} at the first half swing ({mid[0] * DEG:.1f} deg), {amplitude_factor[-1]:.3f} at the last "
+      f"({mid[-1] * DEG:.1f} deg)")
+print(f"2 tau / (m g L) x A / sin A with the effective torque: {loss_effective.mean():.3f} deg per half swing (mean); "
+      f"Coulomb's measured {loss_measured.mean():.3f} deg; without the factor {2 * effective / (MG * case.arm_length) * DEG:.3f} deg")
 
 # %% [markdown]
 # ## Fitting Dahl and viscous friction to Coulomb
@@ -426,11 +454,16 @@ print(f"largest |difference| to Coulomb: Dahl fitted {np.max(np.abs(residual['da
 print(f"viscous fitted: {residual['viscous', 'fitted'][1]:+.2f} deg at the first swing end, "
       f"{residual['viscous', 'fitted'][a_ref.size // 2]:+.2f} deg mid-run, {residual['viscous', 'fitted'][-1]:+.2f} deg at the last")
 print(f"Coulomb's loss per half swing: {loss_ref[:3].mean():.2f} deg over the first three, {loss_ref[-3:].mean():.2f} deg over the last three")
+factor_drop = amplitude_factor[:3].mean() / amplitude_factor[-3:].mean()
+print(f"first three / last three: Coulomb's loss {loss_ref[:3].mean() / loss_ref[-3:].mean():.3f}; the amplitude factor A / sin A "
+      f"{factor_drop:.3f} (what a constant torque's loss drops by)")
 
 # %% [markdown]
 # * **Dahl, fitted**, stays within a few tenths of a degree of Coulomb for all 15 s.  What is left
 #   is that Coulomb's torque follows the load, which falls as the swings shrink: Coulomb's loss per
-#   half swing drops over the run (printed), Dahl's constant torque takes the same each time.  The
+#   half swing drops over the run (printed), more than the amplitude factor $A/\sin A$ alone makes
+#   Dahl's constant torque's drop (the cell prints both ratios): part of Coulomb's drop is the
+#   factor, the rest the load.  The
 #   friction circle, with $\mu_k$ alone and no fitted parameter, does better.
 # * **Viscous, fitted**, cannot match: the exponential envelope takes too much from the large
 #   swings and too little from the small ones, so the residual bows (the printed first, middle and
@@ -447,6 +480,9 @@ print(f"Coulomb's loss per half swing: {loss_ref[:3].mean():.2f} deg over the fi
 # each) against Coulomb's envelope.  Each figure is drawn first at the fitted value.
 
 # %%
+SYMBOL = {"dahl": "tau_s", "viscous": "c"}
+
+
 def envelope(name, value):
     """Swing-end envelope of Dahl (tau_s, N m) or viscous friction (c, N m s/rad) against Coulomb's."""
     key, unit = {"dahl": ("dahl_saturation_torque", "N*m"), "viscous": ("viscous_coefficient", "N*m*s/rad")}[name]
@@ -454,7 +490,7 @@ def envelope(name, value):
     t, a = swing_ends(simulate(name, trial, t_end=15.0, sample_dt=1e-3), trial)
     fig, ax = plt.subplots(figsize=(8, 3.4))
     ax.plot(t_ref, a_ref * DEG, "o-", ms=4, color=COLOURS["coulomb"], label="coulomb")
-    ax.plot(t, a * DEG, "o-", ms=3, color=COLOURS[name], label=f"{name} ({unit.split('*')[0]} {value:.4f} {unit})")
+    ax.plot(t, a * DEG, "o-", ms=3, color=COLOURS[name], label=f"{name} ({SYMBOL[name]} = {value:.4f} {unit.replace('*', ' ')})")
     ax.set_xlabel("t (s)")
     ax.set_ylabel("swing-end amplitude (deg)")
     ax.grid(alpha=0.3)

@@ -26,7 +26,8 @@
 # 1. say why a one-coefficient engine is compared with an *aligned* reference (mu_s = mu_k), and
 #    what a static/kinetic switch gives back;
 # 2. tell a penalty contact (Exudyn, MuJoCo's soft constraint) from a rigid, velocity-level one
-#    (pymunk) by what they do to the contact-angle chatter, half swing by half swing;
+#    (pymunk) by what they do to the contact-angle chatter: half swing by half swing (a small
+#    difference), and as the step coarsens (where the rigid contact starts to bounce);
 # 3. read a work-precision plot, and say why the swing amplitudes alone make every engine look fine;
 # 4. recognise two ways a contact model fails that the pendulum's motion hides: a polygonal bore
 #    (pymunk-ring) and a bouncing soft contact (MuJoCo with its stock settings).
@@ -117,7 +118,8 @@ say("\n".join(rows))
 
 # %% [markdown]
 # *Penalty* (Exudyn) and MuJoCo's *soft constraint* let the journal sink a little into the bore and
-# push it back, so the normal force is a spring's; a *rigid* contact (pymunk, Chipmunk2D) removes
+# push it back, so the normal force is a spring's (the registry's column says *penalty* for both;
+# this notebook calls MuJoCo's a soft constraint, a spring-damper its constraint solver enforces); a *rigid* contact (pymunk, Chipmunk2D) removes
 # the approach velocity with an impulse every step.  MuJoCo, like pymunk, only collides convex
 # shapes, so its adapter turns a plane to the bore's tangent before every step (`pymunk-tangent`
 # does the same with a segment); `pymunk-ring` builds the bore as a polygon of straight sides.
@@ -157,7 +159,16 @@ if not runs:
 # q2 itself, so here is the **difference**, on the engine's sampling grid:
 
 # %%
-COLOUR = {label: f"C{i}" for i, label in enumerate(runs)}
+# one colour per engine, none of the phase shading's (rolling green, transition orange); a stiction variant has its
+# one-coefficient engine's colour, dashed
+FAMILY = {"exudyn": "C0", "mujoco": "C3", "pymunk-tangent": "C4", "pymunk-ring": "C5"}
+SPARE = ["C9", "C6", "C8", "C7", "k"]
+COLOUR, STYLE = {}, {}
+for label in runs:
+    base = SIBLING.get(label, label)
+    if base not in FAMILY:
+        FAMILY[base] = SPARE.pop(0) if SPARE else "0.4"
+    COLOUR[label], STYLE[label] = FAMILY[base], "--" if label in SIBLING else "-"
 
 
 def legend_outside(fig, ax=None, **kw):
@@ -173,7 +184,7 @@ if runs:
     fig, ax = plt.subplots(figsize=(9, 3.5))
     for label, (tr, against) in runs.items():
         r = ref[against].resample(tr.t)
-        ax.plot(tr.t, (tr.q2 - r.q2) * DEG, lw=1, color=COLOUR[label], label=f"{label} (vs {REF_LABEL[against]})")
+        ax.plot(tr.t, (tr.q2 - r.q2) * DEG, STYLE[label], lw=1, color=COLOUR[label], label=f"{label} (vs {REF_LABEL[against]})")
     ax.set_xlabel("t (s)")
     ax.set_ylabel("q2 - q2_ref (deg)")
     ax.set_title("Pendulum angle: engine minus reference")
@@ -200,6 +211,7 @@ for group, against in ((ONE, "one mu"), (TWO, "paper")):
     for ax in fig.axes:
         for line, label in zip(ax.get_lines(), [None] + group):
             line.set_color("k" if label is None else COLOUR[label])
+            line.set_linestyle("-" if label is None else STYLE[label])
     fig.axes[0].legend()
     legend_outside(fig)
     fig.axes[0].set_title(f"First swing end: {', '.join(group)} against {REF_LABEL[against]}", fontsize=9)
@@ -220,11 +232,13 @@ for label, (tr, against) in runs.items():
     table[label] = {m.name: m for m in found}
 
 
-def cell(m):
+def cell(m, own_tolerance=False):
+    """The value and its verdict; with `own_tolerance`, the engine's own tolerance too (value / tolerance)."""
     if m is None or m.value is None:
         return "n/a"
     mark = {True: "ok", False: "**FAIL**", None: ""}[m.passed]
-    return f"{m.value:.3g} {mark}"
+    tol = f" / {m.tolerance:.3g}" if own_tolerance and m.tolerance is not None else ""
+    return f"{m.value:.3g}{tol} {mark}"
 
 
 if table:
@@ -232,10 +246,11 @@ if table:
              "|---|---|" + "---|" * len(table)]
     for name in SHOWN:
         tols = {None if table[label].get(name) is None else table[label][name].tolerance for label in table}
-        tol = tols.pop() if len(tols) == 1 else "varies"
+        varies = len(tols) > 1
+        tol = tols.pop() if not varies else "each engine's own: value / tolerance"
         tol = f"{tol:.3g}" if isinstance(tol, float) else ("none" if tol is None else tol)
         lines.append(f"| {name} ({metrics.CATALOGUE[name].unit}) | {tol} | "
-                     + " | ".join(cell(table[label].get(name)) for label in table) + " |")
+                     + " | ".join(cell(table[label].get(name), varies) for label in table) + " |")
     say("\n".join(lines))
     failed = {label: [n for n, m in t.items() if m.passed is False] for label, t in table.items()}
     say("\n".join(f"* `{label}`: " + ("passes every metric of the catalogue" if not f else "fails " + ", ".join(f"`{n}`" for n in f))
@@ -255,12 +270,19 @@ else:
 #   length: $f_1 \propto (R-r)^{-1/2}$ ([notebook 4](04_clearance_matters.py)).  On a straight side
 #   the centre moves on a straight line, a pendulum of infinite length: nothing pulls it back, and at
 #   the corners the inelastic contact (elasticity 0) removes the velocity into the next side.  The
-#   chatter is gone: q1 glides from side to side (the figure), its fast part a few per cent of the
-#   reference's, and the frequency the metric finds in that remainder is not the contact's mode.
-#   Without the chatter, N is smooth where the reference's oscillates, and its slow part sits above
-#   the reference's at the bottom of the swing: the range error.
-# * At a corner the contact normal turns by a whole side's angle, 360 deg / N, within a step, and
-#   the impulse that turns the journal's velocity with it is a spike in N.
+#   chatter is gone: the journal **dwells at the corners** (the plateaus of the ring's q1 in the
+#   figure; a corner is a hollow the journal settles into, held by two sides) and crosses the flat
+#   sides between them; its fast part is a few per cent of the reference's, and the frequency the
+#   metric finds in that remainder is not the contact's mode.  Without the chatter, N is smooth where
+#   the reference's oscillates, and its slow part sits above the reference's at the bottom of the
+#   swing: the range error.
+# * One might expect a spike in N at every corner crossing, where the contact normal turns by a whole
+#   side's angle, 360 deg / N, within a step.  The outputs show none of its own.  Leaving out the
+#   release (the first samples, as the metrics do: there the reference's own N spikes), the largest
+#   differences in N's fast part sit within a few milliseconds of the reference's phase changes, the
+#   swing-end rolls and break-aways (where the rolling also sweeps the journal across corners), and
+#   away from those a corner crossing is no worse than a flat side (the printed maxima; in the figure,
+#   the grey corner-crossing lines carry no spike).
 
 # %%
 ring_facts = {}
@@ -275,21 +297,37 @@ if "pymunk-ring" in runs:
     near = np.zeros(ring.t.size, dtype=bool)
     for k in corners:
         near[max(k - 2, 0):k + 3] = True
+    inner = metrics.inner_samples(ring.t, f1)  # the release left out, as the metrics do
+    r_ph = ref[against].phase
+    changes = ref[against].t[1:][r_ph[1:] != r_ph[:-1]]  # the reference's rolls and break-aways
+    at_change = np.min(np.abs(ring.t[:, None] - changes[None, :]), axis=1) < 0.005
+    i_max = int(np.argmax(np.where(inner, high, 0.0)))
+    position = (ring.q1 - one_mu.q1_initial) / side + 0.5  # sides from the corner below, in sides
+    from_corner = np.minimum(position % 1.0, 1.0 - position % 1.0)
     m_f, m_n = table["pymunk-ring"]["q1_sliding_frequency_error"], table["pymunk-ring"]["normal_force_hf_rms_error"]
     slow_max = [float(np.max(metrics.slow_part(x.normal_force, dt, f1)[metrics.inner_samples(x.t, f1)]))
                 for x in (ref[against].resample(ring.t), ring)]
     ring_facts = dict(slow_max_ref=slow_max[0], slow_max_ring=slow_max[1], sides=n_sides, side_deg=side * DEG, corners=int(corners.size), freq_error=m_f.value,
-                      freq_tol=m_f.tolerance, spike_corner=float(high[near].max()), spike_elsewhere=float(high[~near].max()),
+                      freq_tol=m_f.tolerance, spike_change=float(high[inner & at_change].max()),
+                      spike_corner=float(high[inner & ~at_change & near].max()),
+                      spike_elsewhere=float(high[inner & ~at_change & ~near].max()),
+                      spike_release=float(high[~inner].max()), t_max=float(ring.t[i_max]),
+                      max_from_change=float(1e3 * np.min(np.abs(changes - ring.t[i_max]))),
+                      dwell=float(100 * np.mean(from_corner[inner] < 0.25)),
                       q1_span=float(np.ptp(ring.q1[ring.t > 0.05]) * DEG),
                       range_error=table["pymunk-ring"]["normal_force_range_error"].value,
                       range_tol=table["pymunk-ring"]["normal_force_range_error"].tolerance,
                       hf_rms=m_n.value, hf_rms_tol=m_n.tolerance, amplitude=100 + table["pymunk-ring"]["q1_fast_amplitude_error"].value)
     v = ring_facts
     say(f"The ring has {v['sides']} sides of {v['side_deg']:.2f} deg; q1 spans {v['q1_span']:.1f} deg, so the journal "
-        f"crosses {v['corners']} corners in {T_END} s.  Its chatter frequency is {v['freq_error']:+.0f} % off the "
+        f"crosses {v['corners']} corners in {T_END} s; it spends {v['dwell']:.0f} % of the time within a quarter side of a "
+        f"corner (50 % if it moved evenly): it dwells at the corners.  Its chatter frequency is {v['freq_error']:+.0f} % off the "
         f"reference's (tolerance {v['freq_tol']:.3g} %) and its chatter amplitude {v['amplitude']:.0f} % of the "
-        f"reference's.  N above 4 f1, minus the reference's, reaches {v['spike_corner']:.1f} N within two samples of a "
-        f"corner and {v['spike_elsewhere']:.1f} N elsewhere.  The metrics: N's slow range is {v['range_error']:+.3g} N off "
+        f"reference's.  N above 4 f1, minus the reference's (absolute): {v['spike_release']:.1f} N in the release (left out "
+        f"below); after it, at most {v['spike_change']:.1f} N within 5 ms of a phase change of the reference (the largest at "
+        f"t = {v['t_max']:.3f} s, {v['max_from_change']:.1f} ms from one), and away from the phase changes "
+        f"{v['spike_corner']:.1f} N within two samples of a corner crossing against {v['spike_elsewhere']:.1f} N on the flat "
+        f"sides.  The metrics: N's slow range is {v['range_error']:+.3g} N off "
         f"(tolerance {v['range_tol']:.3g} N; the slow N's largest value {v['slow_max_ring']:.2f} N against the reference's "
         f"{v['slow_max_ref']:.2f} N), the RMS of its part above 4 f1 {v['hf_rms']:+.3g} N above the reference's (tolerance {v['hf_rms_tol']:.3g} N).")
     w0, w1 = 0.33, 0.45
@@ -304,7 +342,7 @@ if "pymunk-ring" in runs:
     for k in corners[(ring.t[corners] > w0) & (ring.t[corners] < w1)]:
         ax[1].axvline(ring.t[k], color="0.75", lw=0.6)
     ax[0].set_ylabel("q1 (deg); dotted: corners")
-    ax[1].set_ylabel("N (N); grey: corner crossings")
+    ax[1].set_ylabel("N (N); grey: corner\ncrossings (no spike on them)")
     ax[1].set_xlabel("t (s)")
     ax[0].set_title("pymunk-ring at the bottom of the first swing")
     for a in ax:
@@ -332,7 +370,7 @@ if "pymunk-ring" in runs:
         f = finer[n]
         print(f"{n:4d} sides: chatter {f['freq']:+6.1f} % in frequency, {f['size']:4.1f} % of the reference's amplitude; "
               f"N above 4 f1 {f['hf']:+.3f} N RMS, N's slow range {f['range']:+.3f} N off; {f['wall']:.2f} s wall for 1 s")
-    say(f"From {min(finer)} to {max(finer)} sides the N spikes shrink (N above 4 f1 from {finer[min(finer)]['hf']:+.3f} to "
+    say(f"From {min(finer)} to {max(finer)} sides N's part above 4 f1 shrinks (from {finer[min(finer)]['hf']:+.3f} to "
         f"{finer[max(finer)]['hf']:+.3f} N RMS) but the chatter does not come back: its frequency stays "
         f"{min(f['freq'] for f in finer.values()):+.0f} to {max(f['freq'] for f in finer.values()):+.0f} % off, its amplitude "
         f"below {max(f['size'] for f in finer.values()):.0f} % of the reference's.")
@@ -340,16 +378,19 @@ else:
     not_drawn("the finer rings", "pymunk is not installed")
 
 # %% [markdown]
-# More sides bring the corners closer together and the turn at each corner smaller, so the spikes
-# shrink; but every side is still flat, and the journal centre still runs on straight lines between
+# More sides bring the corners closer together and the turn at each corner smaller, so N's fast
+# part shrinks; but every side is still flat, and the journal centre still runs on straight lines between
 # corners, where nothing restores the chatter.  `pymunk-tangent` keeps pymunk's solver and replaces
 # the polygon by one segment turned to the bore's tangent every step, a curved bore to the journal:
 # its row in the table above is the comparison.
 #
 # ## The chatter, half swing by half swing
 #
-# The reference's contact-angle oscillation, which the paper connects to bearing pitting, is damped
-# by nothing but friction: the journal breaks away at each swing end and the chatter starts again.
+# The reference's contact-angle oscillation, which the paper connects to bearing pitting, is
+# essentially undamped while the contact slides one way: Coulomb friction is then $-\mu_k N\,\mathrm{sign}\,\sigma$
+# with the slip $\sigma$ of one sign, a constant force that shifts the oscillation's centre and takes
+# no energy out of it, and its amplitude follows the slowly changing load (below).  Each roll at a
+# swing end ends it, and each break-away starts it anew.
 # What an engine does to it shows in the **RMS of q1's fast part** (q1 minus its part below f1/5),
 # over each half swing's sliding, and in 40 ms windows as a share of the reference's in the same
 # window (its **decay after each break-away**).
@@ -415,7 +456,7 @@ if runs:
         r = ref[against]
         ax[0].plot(centre, chatter_rms(r, WIN, sliding_mask(r)), ".-", lw=0.9, color=colour, label=REF_LABEL[against])
     for label in runs:
-        ax[1].plot(centre, windows[label], ".-", lw=0.9, color=COLOUR[label], label=label)
+        ax[1].plot(centre, windows[label], ".", ls=STYLE[label], lw=0.9, color=COLOUR[label], label=label)
     for a in ax:
         for te in HALF[1:]:
             a.axvline(te, color="0.7", lw=0.8, ls="--")
@@ -443,6 +484,19 @@ if runs:
                   f"per half swing; after each break-away it starts at {min(a for a, _ in decay[label]):.0f} to "
                   f"{max(a for a, _ in decay[label]):.0f} % and loses " + ", ".join(f"{x:.0f}" for x in loss_per_half[label])
                   + f" % of that share over the half swing ({T_HALF:.2f} s)." for label in runs))
+    # ranked among the engines that keep a chatter (more than half the reference's in every half swing)
+    mean_loss = {label: float(np.nanmean(x)) for label, x in loss_per_half.items() if np.nanmin(per_half[label]) > 50}
+    ranked = sorted(mean_loss, key=mean_loss.get)
+    spread = max(mean_loss.values()) - min(mean_loss.values())
+    no_chatter = [label for label in runs if label not in mean_loss]
+    say(("Leaving out " + ", ".join(f"`{x}`" for x in no_chatter) + " (no chatter to lose), ranked" if no_chatter else "Ranked")
+        + " by the mean loss per half swing: " + ", ".join(f"`{label}` {mean_loss[label]:.0f} %" for label in ranked)
+        + f".  The spread is {spread:.0f} points: half swing by half swing, a penalty contact and a rigid one differ "
+        "little; the step study below separates them.")
+    above = [(label, k + 1, x) for label in runs for k, x in enumerate(per_half[label]) if math.isfinite(x) and x > 105]
+    if above:
+        say("Above the reference's chatter (more than 105 %): " + ", ".join(f"`{label}` in half swing {k} ({x:.0f} %)"
+                                                                          for label, k, x in above) + ".")
 
 # %% [markdown]
 # How to read it: the reference's chatter (top) is largest near the swing ends and smallest at the
@@ -451,9 +505,14 @@ if runs:
 # falls as the frequency rises, and comes back as it falls.  That is why an engine is measured
 # against the reference *in the same window* (bottom).  An engine at 100 % keeps the chatter; a share
 # that returns near 100 % after each break-away and falls through the half swing means the engine
-# restarts the chatter right and damps it with damping of its own; the decay time is the time in which
+# restarts the chatter right and damps it with damping of its own (the reference's own chatter is
+# not damped while it slides, so any decay is the engine's); the decay time is the time in which
 # its share falls by a factor e ("no decay" where it does not fall), and the sentences below turn it
 # into a loss per half swing.
+#
+# *What would you check?*  Where an engine restarts the chatter **above** the reference's (the
+# sentence above lists any share clearly over 100 %, often a stiction variant), its break-away differs from
+# the reference's: compare the friction ratio |F|/N just before it with mu_s, and the slip just after.
 #
 # ## Step size
 #
@@ -498,6 +557,7 @@ if not STEP_ENGINES:
 
 # %%
 trend = {}
+BOUNCING = 1.0  # % of samples without contact above which a run counts as bouncing
 
 
 def sentence(name):
@@ -505,18 +565,26 @@ def sentence(name):
     if 4 not in s or 0.5 not in s:
         return f"`{name}`: the study is incomplete here"
     coarse, fine = s[4], s[0.5]
-    trend[name] = dict(freq_coarse=coarse["freq"], freq_fine=fine["freq"], size_coarse=coarse["size"],
+    bouncing = [f for f in s if s[f]["lost"] > BOUNCING]  # lost contact: the chatter there is not the contact's
+    trend[name] = dict(bouncing=bouncing, freq_coarse=coarse["freq"], freq_fine=fine["freq"], size_coarse=coarse["size"],
                        size_fine=fine["size"], lost_coarse=coarse["lost"], amp_max=max(x["amp"] for x in s.values()))
-    coarser = [s[f]["freq"] for f in (2, 4) if f in s]
-    way = ("**slow**" if max(coarser) < 0 else "**fast**" if min(coarser) > 0
-           else f"**fast** at 2 dt0 and **slow** at 4 dt0" if s[2]["freq"] > 0 else "**slow** at 2 dt0 and **fast** at 4 dt0")
+    coarser = [(f, s[f]["freq"]) for f in (2, 4) if f in s and f not in bouncing]
+    if not coarser:
+        way = "(it bounces at every coarser step: no trend)"
+    elif len(coarser) == 1:
+        way = f"**{'fast' if coarser[0][1] > 0 else 'slow'}** at {coarser[0][0]:g} dt0"
+    else:
+        way = ("**slow**" if max(x for _, x in coarser) < 0 else "**fast**" if min(x for _, x in coarser) > 0
+               else "**fast** at 2 dt0 and **slow** at 4 dt0" if s[2]["freq"] > 0 else "**slow** at 2 dt0 and **fast** at 4 dt0")
     trend[name]["way"] = way.replace("*", "")
     text = (f"`{name}`'s chatter runs {way} as the step coarsens (frequency error "
-            + ", ".join(f"{s[f]['freq']:+.2f} % at {f:g} dt0" for f in FACTORS if f in s)
+            + ", ".join(f"{s[f]['freq']:+.2f} % at {f:g} dt0" + (" (bouncing)" if f in bouncing else "") for f in FACTORS if f in s)
             + f"); its chatter amplitude goes from {coarse['size']:.0f} % of the reference's at 4 dt0 to "
             f"{fine['size']:.0f} % at dt0/2")
     if coarse["lost"] > 0:
-        text += f", and at 4 dt0 it loses contact in {coarse['lost']:.2g} % of the samples (it bounces)"
+        text += f", and at 4 dt0 it loses contact in {coarse['lost']:.2g} % of the samples"
+        text += (" (it bounces: its frequency and amplitude there are not a contact chatter, and the trend leaves "
+                 "that step out)" if 4 in bouncing else "")
     return text + "."
 
 
@@ -556,6 +624,10 @@ if "exudyn" in runs:
               f"{s['size']:5.1f} % of the reference's amplitude; swing-end error {s['amp']:.4f} deg; {s['wall']:.2f} s wall")
     fig = plotting.compare([ref["one mu"]] + [s["tr"] for s in stiffness.values()], channels=("q1", "normal_force"),
                            labels=[REF_LABEL["one mu"]] + [f"exudyn, k = {f:g} k0" for f in stiffness], window=(0.36, 0.42))
+    for a in fig.axes:  # k0 and 10 k0 lie almost on each other: dashed and dotted, so both show
+        for line, ls in zip(a.get_lines(), ("-", "-", "--", ":")):
+            line.set_linestyle(ls)
+            line.set_linewidth(1.6 if ls == ":" else 1.0)
     legend_outside(fig)
     soft, stiff = stiffness[0.2], stiffness[10.0]
     say(f"From 0.2 k0 to 10 k0 the chatter frequency error goes from {soft['freq']:+.2f} % to {stiff['freq']:+.2f} % and "
@@ -565,14 +637,15 @@ else:
     not_drawn("Exudyn's stiffness study", "exudyn is not installed")
 
 # %% [markdown]
-# A softer contact lets the journal centre sit further out, as if the clearance were larger, and
+# (In the figure k0 is dashed and 10 k0 dotted: the two lie almost on each other.)  A softer
+# contact lets the journal centre sit further out, as if the clearance were larger, and
 # adds its own radial bounce; the stiffer one is closer to the rigid reference.  An implicit
 # integrator such as Exudyn's takes the stiffer contact at the same step.
 #
 # ## Work-precision
 #
-# Error against wall time for every point of the step study (colour: engine; marker: step); the
-# dotted line is what the reference itself costs for the same 2.5 s, sampled every 0.1 ms.
+# Error against wall time for every point of the step study (colour: engine; marker: step; a hollow
+# marker is a run that bounces, whose chatter numbers are not a contact chatter); the dotted line is what the reference itself costs for the same 2.5 s, sampled every 0.1 ms.
 
 # %%
 MARKER = {4: "s", 2: "^", 1: "o", 0.5: "v"}
@@ -585,8 +658,9 @@ if any(points.values()):
         for a, key, floor in zip(ax, ("amp", "freq", "size"), (1e-6, 1e-3, None)):
             y = [max(abs(s[key]), floor) if floor else s[key] for _, s in pts]
             a.plot(wall, y, "-", color=COLOUR[name], lw=1)
-            for (f, _), w, v in zip(pts, wall, y):
-                a.plot(w, v, MARKER[f], color=COLOUR[name], ms=6)
+            for (f, p), w, v in zip(pts, wall, y):
+                a.plot(w, v, MARKER[f], color=COLOUR[name], ms=6,
+                       mfc="none" if p["lost"] > BOUNCING else COLOUR[name])  # hollow: bouncing
     ax[0].axhline(0.1, color="C3", ls="--", lw=1)
     ax[0].set_ylabel("worst swing-end amplitude error (deg)")
     ax[1].set_ylabel("|chatter frequency error| (%)")
@@ -607,6 +681,7 @@ if any(points.values()):
         a.yaxis.set_minor_formatter(NullFormatter())
     handles = [Line2D([], [], color=COLOUR[n], lw=1, label=n) for n in points if points[n]]
     handles += [Line2D([], [], color="0.3", marker=MARKER[f], ls="", label=f"{f:g} dt0") for f in FACTORS]
+    handles += [Line2D([], [], color="0.3", marker="o", mfc="none", ls="", label=f"hollow: bouncing\n(contact lost > {BOUNCING:g} %)")]
     handles += [Line2D([], [], color="C3", ls="--", lw=1, label="requirement, 0.1 deg"),
                 Line2D([], [], color="k", ls=":", lw=1, label="reference (coulomb)")]
     fig.tight_layout()
@@ -630,8 +705,15 @@ else:
 # Left: the **normal force** and the **contact fraction** (the share of a sample's steps with
 # contact) with each preset.  Right: the `static-hold` case, the pendulum released in a rolling
 # equilibrium that needs |F|/N = 0.14, between mu_k and mu_s: native MuJoCo (one coefficient) cannot
-# hold it and slides to the kinetic friction angle, as the aligned reference does; the stiction
-# variant holds it, but its regularized friction lets the stuck contact **creep**.
+# hold it and slides, as the aligned reference does; the stiction variant holds it, but its
+# regularized friction lets the stuck contact **creep**.
+#
+# "Held" is judged by the **pendulum**, not by q1: while the contact rolls, q1 turns r/(R - r)
+# times as far as q2 (the rolling constraint), so a pendulum rocking by a hair swings q1 by a lot
+# without any slip, and q1 at one instant says little.  A contact holds if q2 stays put: the test
+# below compares how far q2 moves in the second with how far it moves with one coefficient, and the
+# slip itself (its median, and the distance slid, the integral of the slip) says how the held
+# contact creeps.
 
 # %%
 bounce, hold = {}, {}
@@ -655,19 +737,38 @@ for label, (tr, against) in runs.items():
     name, settings = next((n, s) for lab, n, s in VARIANTS if lab == label)
     c = registry.get(name).aligned_case(hold_case, **settings)
     h = simulate(name, c, t_end=T_HOLD, **settings)
+    dq1, dq2 = np.diff(h.q1), np.diff(h.q2)
     hold[label] = dict(tr=h, two=against == "paper", change=float((h.q1[-1] - h.q1[0]) * DEG),
+                       q2_moves=float(np.max(np.abs(h.q2 - h.q2[0])) * DEG), slid=float(abs(np.trapezoid(h.slip, h.t))),
                        wander=float(np.max(np.abs(h.q1 - h.q1[0])) * DEG), slip=float(np.median(np.abs(h.slip))),
-                       rolling=float(np.mean(h.phase == "rolling")), drift=float(np.polyfit(h.t, (h.q1 - h.q1[0]) * DEG, 1)[0]))
+                       rolling=float(np.mean(h.phase == "rolling")), drift=float(np.polyfit(h.t, (h.q1 - h.q1[0]) * DEG, 1)[0]),
+                       lever=float(np.std(dq1) / np.std(dq2)) if np.std(dq2) > 0 else math.inf)  # drift removed
     x = hold[label]
-    print(f"static-hold, {label:24s} q1 {h.q1[0] * DEG:.4f} -> {h.q1[-1] * DEG:.4f} deg in {T_HOLD:g} s (at most "
-          f"{x['wander']:.3g} deg away), median |slip| {x['slip']:.2g} m/s, {100 * x['rolling']:.0f} % of the samples rolling")
+    print(f"static-hold, {label:24s} q2 moves {x['q2_moves']:.2g} deg, the contact slides {1e6 * x['slid']:.3g} um, median "
+          f"|slip| {x['slip']:.2g} m/s, {100 * x['rolling']:.0f} % of the samples rolling by its own test; q1 "
+          f"{h.q1[0] * DEG:.4f} -> {h.q1[-1] * DEG:.4f} deg (at most {x['wander']:.3g} deg away)")
+if "pymunk-ring" in hold:
+    end_ring = float(hold["pymunk-ring"]["tr"].q1[-1] * DEG)
+    print(f"pymunk-ring on static-hold ends at q1 = {end_ring:.2f} deg, "
+          f"{'below' if end_ring < math.degrees(math.atan(hold_case.mu_kinetic)) else 'not below'} the kinetic friction angle "
+          f"atan(mu_k) = {math.degrees(math.atan(hold_case.mu_kinetic)):.2f} deg")
+hold_ref_facts = {}
 for against, r in hold_ref.items():
-    print(f"static-hold, {REF_LABEL[against]:30s} q1 {r.q1[0] * DEG:.4f} -> {r.q1[-1] * DEG:.4f} deg, "
-          f"median |slip| {np.median(np.abs(r.slip)):.2g} m/s")
+    runs_r = metrics.phase_runs(r.t, r.phase, "rolling")
+    hold_ref_facts[against] = dict(q2_moves=float(np.max(np.abs(r.q2 - r.q2[0])) * DEG), slid=float(abs(np.trapezoid(r.slip, r.t))),
+                                   q1_min=float(r.q1.min() * DEG), t_q1_min=float(r.t[np.argmin(r.q1)]),
+                                   slip_at_min=float(abs(r.slip[np.argmin(r.q1)])), q1_end=float(r.q1[-1] * DEG),
+                                   first_roll=tuple(map(float, runs_r[0])) if len(runs_r) else None, rolls=len(runs_r))
+    x = hold_ref_facts[against]
+    print(f"static-hold, {REF_LABEL[against]:30s} q2 moves {x['q2_moves']:.2g} deg, the contact slides {1e6 * x['slid']:.3g} um, "
+          f"q1 {r.q1[0] * DEG:.4f} -> {r.q1[-1] * DEG:.4f} deg, median |slip| {np.median(np.abs(r.slip)):.2g} m/s, "
+          f"{x['rolls']} rolling phases")
 kinetic_angle = math.degrees(math.atan(hold_case.mu_kinetic))
-slide = float((hold_ref["one mu"].q1[-1] - hold_ref["one mu"].q1[0]) * DEG)  # what one coefficient does
+slide = float((hold_ref["one mu"].q1[-1] - hold_ref["one mu"].q1[0]) * DEG)  # q1's endpoint change, one coefficient
+q2_slide = hold_ref_facts["one mu"]["q2_moves"]  # how far the pendulum moves with one coefficient
 for x in hold.values():
-    x["held"] = abs(x["change"]) < 0.1 * abs(slide)  # within a tenth of the one-coefficient slide
+    x["held"] = x["q2_moves"] < 0.1 * q2_slide  # the pendulum moves less than a tenth as far as with one coefficient
+lever = hold_case.journal_radius / hold_case.clearance  # r / (R - r): q1's turn per q2's while rolling
 
 # %%
 if "mujoco" in runs:
@@ -688,12 +789,11 @@ if "mujoco" in runs:
     ax[2, 0].set_xlabel("t (s)")
     ax[0, 0].set_title("native MuJoCo on the paper case (mu_s = mu_k), three presets", fontsize=9)
     shown = [(hold_ref["paper"], REF_LABEL["paper"], "k", "-"), (hold_ref["one mu"], REF_LABEL["one mu"], "0.3", "--")]
-    shown += [(hold[x]["tr"], x, COLOUR[x], "-") for x in ("mujoco", "mujoco-stiction") if x in hold]
+    shown += [(hold[x]["tr"], x, COLOUR[x], STYLE[x]) for x in ("mujoco", "mujoco-stiction") if x in hold]
     for tr, label, colour, ls in shown:
-        ax[0, 1].plot(tr.t, tr.q1 * DEG, ls, lw=1, color=colour, label=label, zorder=3 if ls == "--" else 2)
-    ax[0, 1].axhline(kinetic_angle, color="0.7", lw=0.8, ls=":")
-    ax[0, 1].set_ylabel("q1 (deg); dotted: atan(mu_k)")
-    ax[0, 1].set_title("static-hold: held or not", fontsize=9)
+        ax[0, 1].plot(tr.t, (tr.q2 - tr.q2[0]) * DEG * 1e3, ls, lw=1, color=colour, label=label, zorder=3 if ls == "--" else 2)
+    ax[0, 1].set_ylabel("q2 - q2(0) (mdeg)")
+    ax[0, 1].set_title("static-hold: held or not (the pendulum)", fontsize=9)
     ax[0, 1].legend(fontsize=7, loc="lower left")
     for tr, label, colour, ls in shown[2:]:
         ax[1, 1].plot(tr.t, np.maximum(np.abs(tr.slip), 1e-12), ls, lw=0.8, color=colour, label=label)
@@ -701,11 +801,13 @@ if "mujoco" in runs:
     ax[1, 1].set_yscale("log")
     ax[1, 1].set_ylabel("|slip| (m/s); dotted: eps1")
     ax[1, 1].set_title("the slip (the reference's held contact: exactly 0)", fontsize=9)
-    for tr, label, colour, ls in shown[:1] + shown[3:]:
-        ax[2, 1].plot(tr.t, (tr.q1 - tr.q1[0]) * DEG * 1e3, ls, lw=1, color=colour, label=label)
-    ax[2, 1].set_ylabel("q1 - q1(0) (mdeg)")
+    for tr, label, colour, ls in shown[1:]:
+        slid = np.concatenate([[0.0], np.cumsum(0.5 * (tr.slip[1:] + tr.slip[:-1]) * np.diff(tr.t))])
+        ax[2, 1].plot(tr.t, np.maximum(np.abs(slid), 1e-12), ls, lw=1, color=colour, label=label)
+    ax[2, 1].set_yscale("log")
+    ax[2, 1].set_ylabel("|distance slid| (m)")
     ax[2, 1].set_xlabel("t (s)")
-    ax[2, 1].set_title("the held contact, magnified: creep", fontsize=9)
+    ax[2, 1].set_title("creep: the distance slid, the integral of the slip (the reference's held contact: 0)", fontsize=9)
     for a in ax.flat:
         a.grid(alpha=0.3)
     fig.tight_layout()
@@ -717,12 +819,21 @@ if "mujoco" in runs:
         f"it bounces: contact lost in {bounce['stock']['share']:.2g} % of the steps, {bounce['stock']['losses']:.0f} times a "
         f"second, N up to {bounce['stock']['n_max']:.0f} N; the stiff contact on the stock impedance loses it in "
         f"{bounce['stiff']['share']:.0f} % of the steps, with spikes up to {bounce['stiff']['n_max']:.0f} N.  On "
-        f"static-hold native MuJoCo slides from {hold['mujoco']['tr'].q1[0] * DEG:.2f} to "
-        f"{hold['mujoco']['tr'].q1[-1] * DEG:.2f} deg (atan(mu_k) = {kinetic_angle:.2f} deg); "
-        + (f"`mujoco-stiction` {'holds' if hold['mujoco-stiction']['held'] else 'does not hold'} it: q1 moves at most "
-           f"{1e3 * hold['mujoco-stiction']['wander']:.2g} mdeg, rocking and drifting by {1e3 * hold['mujoco-stiction']['drift']:+.2g} "
-           f"mdeg/s (a line fitted to q1), and the stuck contact creeps at a median slip of "
-           f"{hold['mujoco-stiction']['slip']:.2g} m/s, where the reference's slip is exactly 0."
+        f"static-hold native MuJoCo {'holds' if hold['mujoco']['held'] else 'does not hold'} it: its pendulum moves "
+        f"{hold['mujoco']['q2_moves']:.2g} deg in {T_HOLD:g} s (the aligned reference's {q2_slide:.2g} deg) and the contact "
+        f"slides {1e6 * hold['mujoco']['slid']:.3g} um (the aligned reference's {1e6 * hold_ref_facts['one mu']['slid']:.3g} um).  "
+        f"Its q1, like the aligned reference's, first slides down towards atan(mu_k) = {kinetic_angle:.2f} deg and later dips to "
+        f"{hold_ref_facts['one mu']['q1_min']:.2f} deg (t = {hold_ref_facts['one mu']['t_q1_min']:.2f} s, the reference's "
+        f"|slip| there {hold_ref_facts['one mu']['slip_at_min']:.1g} m/s: rolling, q1 turning r/(R - r) = {lever:.0f} times "
+        f"as far as the pendulum); where q1 stands at the end of the run ({hold_ref_facts['one mu']['q1_end']:.2f} deg) is "
+        "an accident of the run's length, which is why q1 is not the test.  "
+        + (f"`mujoco-stiction` {'holds' if hold['mujoco-stiction']['held'] else 'does not hold'} it: its pendulum moves "
+           f"{hold['mujoco-stiction']['q2_moves']:.2g} deg.  Its q1 rocks by up to {1e3 * hold['mujoco-stiction']['wander']:.2g} mdeg, "
+           f"moving {hold['mujoco-stiction']['lever']:.0f} times as far as q2 step by step (the mean drift removed) (rolling: r/(R - r) = {lever:.0f}), so the "
+           f"rocking is the pendulum rolling back and forth, not slip, with a drift of "
+           f"{1e3 * hold['mujoco-stiction']['drift']:+.2g} mdeg/s (a line fitted to q1).  The creep is in the slip: a median "
+           f"{hold['mujoco-stiction']['slip']:.2g} m/s, {1e6 * hold['mujoco-stiction']['slid']:.2g} um slid in {T_HOLD:g} s "
+           "(bottom right), where the reference's slip is exactly 0."
            if "mujoco-stiction" in hold else "`mujoco-stiction` is not registered here."))
 else:
     not_drawn("MuJoCo's bounce and creep", "mujoco is not installed")
@@ -733,6 +844,11 @@ else:
 # reference's largest value; the swing amplitudes never show it.  The creep is the price of MuJoCo's regularized friction: a stuck contact
 # still slips at a rate set by the friction rows' softness (the adapter's `impratio` makes it
 # small).
+#
+# *What would you check?*  The cell above prints where each engine's q1 ends on static-hold.  A
+# polygonal bore can end **below** the kinetic friction angle (the cell prints whether `pymunk-ring`
+# does): think of where its journal dwells (the corners, two sides holding it) and what the friction
+# angle means there.
 #
 # ## What a single friction coefficient changes
 #
@@ -771,10 +887,16 @@ say(f"Stiction lengthens the reference's rolling by {gain_ref:.2f} ms per swing 
     + " ".join(f"`{label}` lengthens it by {r['gain']:+.2f} ms against `{r['sibling']}`, {r['share']:.0f} % of the reference's."
                for label, r in recovered.items()))
 if hold:
-    say(f"On static-hold, which only mu_s can hold (one coefficient slides q1 by {slide:+.2f} deg): " + "; ".join(
-        f"`{label}` " + (f"holds it (q1 moves {1e3 * h['change']:+.3g} mdeg in {T_HOLD:g} s, median slip {h['slip']:.2g} m/s)"
-                         if h["held"] else f"does not hold it (q1 moves {h['change']:+.2f} deg, median slip {h['slip']:.2g} m/s)")
+    say(f"On static-hold, which only mu_s can hold (with one coefficient the pendulum moves {q2_slide:.2g} deg in {T_HOLD:g} s; "
+        "held: less than a tenth of that): " + "; ".join(
+        f"`{label}` " + ("holds it" if h["held"] else "does not hold it")
+        + f" (the pendulum moves {h['q2_moves']:.2g} deg, the contact slides {1e6 * h['slid']:.2g} um; median slip "
+          f"{h['slip']:.2g} m/s, {100 * h['rolling']:.0f} % of the samples rolling by the engine's own test)"
         for label, h in hold.items() if label in TWO) + ".")
+    fooled = [label for label, h in hold.items() if label in TWO and not h["held"] and h["rolling"] > 0.5]
+    if fooled:
+        say(", ".join(f"`{x}`" for x in fooled) + " counts most samples as rolling (its slip below its own threshold) and "
+            "still lets the pendulum move about as far as one coefficient does: an engine's own \"rolling\" is no hold.")
 
 # %% [markdown]
 # * In the reference, lowering mu_s to mu_k **shortens the rolling**: the journal breaks away as soon
@@ -850,9 +972,13 @@ if interact is not None:
 # <details><summary>Answer</summary>
 #
 # 40 / 4 = 10.  The cell below prints dt0 and the chatter period of the reference; at 4 dt0 the frequency
-# error and the amplitude of each engine are printed in the step study (a first-order step is far
-# from converged with ten steps per period), and a rigid contact may lose contact there: the share
-# of samples without contact is printed too.
+# error and the amplitude of each engine are printed in the step study.  With ten steps per period
+# the chatter's **amplitude** is the quantity far from converged (every engine's is further from
+# 100 % than its frequency error is from 0), and a rigid contact may lose contact there: the share
+# of samples without contact is printed too.  The period printed is the reference's q1 mean
+# frequency while sliding over the 2.5 s of the aligned case, one of several windows on the same
+# chatter: notebook 1 explains why it runs faster than f1, and notebooks 2 and 4 quote it over the
+# report's 15 s and at the bottom of a swing, where the load is largest.
 #
 # </details>
 #
@@ -874,7 +1000,8 @@ print(f"1. pymunk-ring's chatter frequency: {ring_facts['freq_error']:+.0f} % of
       else "1. pymunk-ring is not installed here")
 period = 1 / metrics.mean_frequency(metrics.fast_part(ref['one mu'].q1, 1e-4, f1), 1e-4, sliding_mask(ref['one mu']))
 dt0s = {name: runs[name][0].meta["settings"]["dt"] for name in STEP_ENGINES}
-print(f"2. the reference's chatter period while sliding: {1e3 * period:.2f} ms; "
+print(f"2. the reference's chatter period while sliding (its mean frequency over {T_END} s of the aligned case, "
+      f"{1 / period:.0f} Hz; f1 = {f1:.0f} Hz): {1e3 * period:.2f} ms; "
       + ", ".join(f"{name} dt0 = {1e3 * d:.2f} ms, {period / (4 * d):.1f} steps per period at 4 dt0" for name, d in dt0s.items()))
 if "exudyn" in runs:
     n_peak = runs["exudyn"][0].meta["settings"]["contact_stiffness"] * one_mu.clearance / 1000

@@ -37,8 +37,8 @@
 # [`reports/paper/report.md`](../reports/paper/report.md), has the same sweep in its section
 # *Clearance sweep* and the verdict on the claim (*rolling-grows-with-clearance*) in its claims
 # table; the numbers below are computed here, with the report's definitions
-# (`comparisons.metrics`), and match its table where the R/r values coincide (the report may be
-# regenerated with slightly different numbers).
+# (`comparisons.metrics`), and set beside its table where the R/r values coincide (a cell under
+# the sweep's table prints both and says how they compare).
 
 # %%
 import itertools
@@ -46,6 +46,7 @@ import math
 
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
 
 from comparisons import load_case, metrics, simulate
 from comparisons import plotting
@@ -60,12 +61,21 @@ LABELS = {key: f"{key} friction (mu_k {k:.2f}, mu_s {s:.2f})" for key, (k, s) in
 COLOURS = {"paper": "C0", "more": "C3"}
 paper = load_case("paper")
 
+
+def plain_log_ticks(ax, axes="xy"):
+    """Log axes labelled 1, 2, 5, 10, 20, ... (not 3 x 10^2)."""
+    for name in axes:
+        axis = getattr(ax, f"{name}axis")
+        axis.set_major_locator(LogLocator(base=10, subs=(1, 2, 5)))
+        axis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+        axis.set_minor_formatter(NullFormatter())
+
 # %% [markdown]
 # ## The sweep
 #
 # `load_case("paper", bearing_radius=...)` changes R only (r = 1 in = 25.4 mm), and friction through
 # `mu_kinetic` and `mu_static`.  Fourteen runs of 15 s; the larger the clearance, the slower the
-# chatter and the cheaper the run.
+# chatter.
 #
 # What is measured, with the report's definitions (`comparisons.metrics`):
 #
@@ -85,15 +95,22 @@ paper = load_case("paper")
 def swing_end_rolls(case, tr):
     """Per swing end after the release (the report's swing ends and windows): time and amplitude, the rolling
     time in its window (`metrics.rolling_time_near`) and its long roll (the longest rolling phase starting in
-    the window): start and duration, q1's net turn and its largest turn the other way first, and the friction
-    ratio F/N at its start (signed: negative is the other side of the contact normal from where it ends)."""
+    the window): start and duration, q1's net turn and its largest turn the other way first, the friction
+    ratio F/N at its start (signed: positive on the side of the contact normal where the roll ends), and the
+    number of rolling phases in the window (all, and those within an eighth of the small-swing period of the
+    swing end).  The windows are `metrics.rolling_per_swing_end`'s: between the midpoints to the neighbouring
+    swing ends, the release's own window (swing end 0) left out."""
     ends = metrics.pendulum_swing_ends(case, tr.t, tr.q2, tr.q2dot, window_share=0.5)  # as motion_summary
     t_end, amplitude = ends.t[1:], np.abs(ends.q2[1:])
     runs = metrics.phase_runs(tr.t, tr.phase, "rolling")
-    edges = np.concatenate([[-np.inf], 0.5 * (t_end[1:] + t_end[:-1]), [np.inf]])
-    long_rolls = []
-    for lo, hi in itertools.pairwise(edges):
-        a, b = max(((a, b) for a, b in runs if lo <= a < hi), key=lambda ab: ab[1] - ab[0])
+    edges = np.concatenate([[-np.inf], 0.5 * (ends.t[1:] + ends.t[:-1]), [np.inf]])[1:]  # swing end 0's window left out
+    eighth = 0.25 * math.pi / metrics.pendulum_frequency(case)
+    long_rolls, phases, near = [], [], []
+    for (lo, hi), te in zip(itertools.pairwise(edges), t_end):
+        inside = [(a, b) for a, b in runs if lo <= a < hi]
+        phases.append(len(inside))
+        near.append(sum(min(b, hi) - a for a, b in inside if abs(a - te) <= eighth))  # rolling near the swing end
+        a, b = max(inside, key=lambda ab: ab[1] - ab[0])
         w = tr.window(a, b)
         turn = w.q1 - w.q1[0]
         net = turn[-1]
@@ -101,7 +118,9 @@ def swing_end_rolls(case, tr):
         ratio = w.friction_torque[rolling] / (case.journal_radius * w.normal_force[rolling])
         long_rolls.append((a, b, abs(net), max(0.0, float(np.max(-np.sign(net) * turn))), ratio[0] * np.sign(ratio[-1])))
     a, b, net, back, ratio_start = np.array(long_rolls).T
-    return dict(t=t_end, t_release=ends.t[0], amplitude=amplitude, per_end=metrics.rolling_time_near(t_end, runs),
+    per_end = metrics.rolling_per_swing_end(ends.t, runs, float(tr.t[0]))  # the report's rolling per swing end
+    return dict(t=t_end, t_release=ends.t[0], amplitude=amplitude, per_end=per_end, phases=np.array(phases),
+                near=np.array(near), all_rolling=float(np.sum(runs[:, 1] - runs[:, 0])),
                 start=a, duration=b - a, early=t_end - a, q1_net=net, q1_back=back, ratio_start=ratio_start)
 
 
@@ -154,11 +173,50 @@ for (key, c), s in sweep.items():
           f"{m['q1_frequency_hz']:8.1f} {s['f_bottom']:6.1f} {m['final_amplitude_deg']:6.1f} {s['wall']:5.2f}")
 print(f"wall time of the {len(sweep)} runs: {sum(s['wall'] for s in sweep.values()):.2f} s")
 
+
+def committed_report_table(path="../reports/paper/report.md"):
+    """R/r -> mean rolling per swing end (ms) from the committed report's *Clearance sweep* table ({} if absent)."""
+    try:
+        lines = open(path).read().split("## Clearance sweep", 1)[1].splitlines()
+    except (OSError, IndexError):
+        return {}
+    rows = [[x.strip() for x in line.strip().strip("|").split("|")] for line in lines if line.startswith("| 1.")]
+    return {float(r[0]): float(r[2]) for r in rows}
+
+
+report_means = committed_report_table()
+report_check = {}  # R/r -> (report's, this notebook's, all rolling / swing ends)
+for (key, c), s in sweep.items():
+    if key == "paper" and round(1 + c, 4) in report_means:
+        n_ends = s["rolls"]["t"].size
+        report_check[round(1 + c, 4)] = (report_means[round(1 + c, 4)], s["summary"]["mean_rolling_per_swing_end_ms"],
+                                         1e3 * s["rolls"]["all_rolling"] / n_ends)
+if report_check:
+    digits = lambda x, y: abs(x - y) <= 0.5 * 10 ** (math.floor(math.log10(abs(x))) - 2)  # x to the report's 3 digits
+    same = all(digits(y, x) for x, y, _ in report_check.values())
+    with_release = all(digits(z, x) for x, _, z in report_check.values())
+    print("the committed report's table against this sweep (mean rolling per swing end, ms; paper friction):")
+    for ratio, (x, y, z) in report_check.items():
+        print(f"  R/r = {ratio:g}: report {x:g}; here {y:.3g} (metrics.rolling_per_swing_end, the release's roll left out); "
+              f"all rolling of the run / swing ends {z:.3g} (the release's roll counted in)")
+    print("  the report's numbers are this notebook's, to their 3 digits" if same else
+          "  the report's numbers match the mean with the release's roll counted in: the committed report predates "
+          "metrics.rolling_per_swing_end leaving it out" if with_release else
+          "  the report's numbers match neither: regenerate it (python -m comparisons report) and compare again")
+else:
+    same = with_release = None
+    print("no committed report table here to compare with")
+
 # %% [markdown]
-# The *mean* column is the quantity of the report's sweep table (*mean rolling per swing end*: the
-# same function, `metrics.motion_summary`, over the same 15 s), so at R/r = 1.002, 1.01, 1.05 and 1.2
-# with the paper's friction the two can be read side by side.  The last column is each run's wall
-# time: the larger the clearance, the slower the chatter and the fewer the steps.
+# The *mean* column is computed as the report's sweep table computes *mean rolling per swing end*
+# (`metrics.motion_summary`, which calls `metrics.rolling_per_swing_end`, over 15 s): the rolling of
+# each swing end after the release, the release's own roll left out (it belongs to the release, not
+# to a swing).  The cell prints the committed report's numbers next to this notebook's at R/r = 1.002,
+# 1.01, 1.05 and 1.2 and says whether they agree, or which definition the report's numbers follow (a
+# report generated before that function left the release's roll out counts it in: all rolling of the
+# run over the swing ends).  The notebook counts the swing ends after the release; the report's table
+# counts the release as one.  The last column is each run's wall time (the first run's includes the
+# first call's overhead).
 #
 # ## Rolling lasts longer as R/r grows
 #
@@ -169,9 +227,11 @@ print(f"wall time of the {len(sweep)} runs: {sum(s['wall'] for s in sweep.values
 # 1. rolling **starts at the swing end**, where $\dot q_2 = 0$ and the pendulum accelerates back at
 #    $|\ddot q_2| \approx \frac{mgL}{mL^2+J}\sin A$ (A the swing-end amplitude), so that in a time
 #    $\Delta t$ the pendulum turns $\frac12|\ddot q_2|\Delta t^2$ and q1 turns $r/(R-r)$ times that;
-# 2. it ends when the contact has rolled from one side of the load line to the other, **through
-#    twice the friction angle** $\varphi_s = \arctan\mu_s$ (notebook 1: while sliding the contact sits a
-#    friction angle to one side; rolling may hold it up to $\varphi_s$ on the other).
+# 2. it ends when the contact has rolled from one side of the load line to the other.  While
+#    sliding the contact sits the kinetic friction angle $\varphi_k = \arctan\mu_k$ to one side
+#    (notebook 1), and rolling may hold it up to $\varphi_s = \arctan\mu_s$ on the other: a turn of
+#    at most $\varphi_k + \varphi_s$, which the estimate rounds up to **twice the friction angle**,
+#    $2\varphi_s$ (an upper bound; $\mu_s$ alone then sets it).
 #
 # Setting $\frac{r}{R-r}\cdot\frac12|\ddot q_2|\Delta t^2 = 2\varphi_s$:
 #
@@ -197,7 +257,7 @@ for key in FRICTION:
     estimate = np.array([np.median(s["estimate"]) for _, s in rows])
     slopes[key] = fitted_slope(c, per_end)
     ax[0].loglog(c, 1e3 * long_roll, "o-", color=COLOURS[key], label=f"long roll (median), {LABELS[key]}")
-    ax[0].loglog(c, 1e3 * estimate, "--", color=COLOURS[key], lw=1, label="estimate 2 sqrt(phi_s (R-r) / (r |q2''|))")
+    ax[0].loglog(c, 1e3 * estimate, "--", color=COLOURS[key], lw=1, label=f"estimate 2 sqrt(phi_s (R-r) / (r |q2''|)), {key} friction")
     ax[1].loglog(c, 1e3 * per_end, "s-", color=COLOURS[key], label=f"per swing end (median), {LABELS[key]}")
     single = np.concatenate([s["rolls"]["duration"] / s["estimate"] for _, s in rows])
     estimate_medians[key] = np.array([np.median(s["rolls"]["duration"] / s["estimate"]) for _, s in rows])
@@ -211,6 +271,7 @@ for a in ax:
     a.set_xlabel("(R - r) / r")
     a.grid(alpha=0.3, which="both")
     a.legend(fontsize=7)
+    plain_log_ticks(a)
 fig.tight_layout()
 
 # %% [markdown]
@@ -224,9 +285,10 @@ fig.tight_layout()
 
 # %%
 phi_s = {key: math.atan(mu_s) for key, (_, mu_s) in FRICTION.items()}
-print(f"{'':8s} {'R/r':>6s} {'start before q2 = 0':>20s} {'q1 back':>8s} {'|F/N| at':>11s} {'q1 net turn D (deg)':>29s} "
+Q2DOT_ZERO = "q2' = 0; - = before)"
+print(f"{'':8s} {'R/r':>6s} {'roll starts (ms from':>20s} {'q1 back':>8s} {'F/N at start':>13s} {'q1 net turn D (deg)':>29s} "
       f"{'kinematics, error':>22s}")
-print(f"{'':8s} {'':6s} {'(ms)':>20s} {'(deg)':>8s} {'start':>11s} {'measured':>14s} {'from F/N':>14s}")
+print(f"{'':8s} {'':6s} {Q2DOT_ZERO:>20s} {'(deg)':>8s} {'(+ = end side)':>13s} {'measured':>14s} {'from F/N':>14s}")
 refined_error, turn_error = {}, {}
 for (key, c), s in sweep.items():
     rolls, case = s["rolls"], s["case"]
@@ -239,11 +301,13 @@ for (key, c), s in sweep.items():
     from_ratio = case.journal_radius / case.bearing_radius * (np.arctan(-rolls["ratio_start"]) + phi_s[key])
     turn_error[key, c] = from_ratio - rolls["q1_net"]
     e = refined_error[key, c]
-    print(f"{key:8s} {1 + c:6.3f} {1e3 * rolls['early'].min():+9.1f} to {1e3 * rolls['early'].max():+5.1f} "
-          f"{DEG * rolls['q1_back'].max():8.2f} {-rolls['ratio_start'].max():5.2f}..{-rolls['ratio_start'].min():.2f} "
+    print(f"{key:8s} {1 + c:6.3f} {-1e3 * rolls['early'].max():+9.1f} to {-1e3 * rolls['early'].min():+5.1f} "
+          f"{DEG * rolls['q1_back'].max():8.2f} {rolls['ratio_start'].min():+6.2f}..{rolls['ratio_start'].max():+.2f} "
           f"{DEG * rolls['q1_net'].min():6.1f} to {DEG * rolls['q1_net'].max():4.1f} {DEG * from_ratio.min():6.1f} to {DEG * from_ratio.max():4.1f}"
           f" {100 * np.median(np.abs(e)):5.1f} % median,{100 * np.max(np.abs(e)):4.0f} % worst")
+phi_k = {key: math.atan(mu_k) for key, (mu_k, _) in FRICTION.items()}
 print(f"2 phi_s = 2 arctan(mu_s): {', '.join(f'{2 * DEG * v:.1f} deg ({key} friction)' for key, v in phi_s.items())}; "
+      f"phi_k + phi_s: {', '.join(f'{DEG * (phi_k[key] + v):.1f} deg ({key} friction)' for key, v in phi_s.items())}; "
       f"D from F/N - D measured: {DEG * min(e.min() for e in turn_error.values()):+.1f} to {DEG * max(e.max() for e in turn_error.values()):+.1f} deg")
 all_errors = np.concatenate(list(refined_error.values()))
 worst = max(refined_error, key=lambda kc: np.max(np.abs(refined_error[kc])))
@@ -256,13 +320,16 @@ print(f"the kinematic formula is within 5 % for {np.sum(np.abs(all_errors) < 0.0
 # %% [markdown]
 # * **Rolling does not start at the swing end.**  It starts where a trough of the chatter first
 #   holds the slip at zero (notebook 1's zoom), anywhere from several milliseconds after q2' = 0 to
-#   tens of milliseconds before it at the larger clearances (positive: before).  Started before the
+#   tens of milliseconds before it at the larger clearances (times from q2' = 0, negative before, as
+#   in notebook 1's table and the figure below).  Started before the
 #   swing end, the pendulum is still moving the old way, so **q1 first runs backwards** (by up to the
 #   printed "q1 back"), turns with q2' and only then rolls across.
 # * **q1 does not roll through twice the friction angle.**  Its net turn D is well below
-#   $2\varphi_s$, at every clearance and with either friction.  The roll starts with the contact
-#   *inside* the friction cone: the friction it needs there is less than $\mu_k N$ (the printed F/N
-#   at the start; the sliding contact had $\mu_k$), and it ends at the edge on the other side,
+#   $2\varphi_s$, and below $\varphi_k + \varphi_s$ as well, at every clearance and with either
+#   friction: the estimate overestimates the turn twice over, by rounding $\varphi_k$ up to
+#   $\varphi_s$, and by starting inside the cone.  The roll starts with the contact *inside* the friction cone: the
+#   friction it needs there is less than $\mu_k N$ (the printed F/N at the start, on the side away
+#   from where the roll ends: negative; the sliding contact had $\mu_k$), and it ends at the edge on the other side,
 #   $\lvert F\rvert = \mu_s N$.  Measured from the load line, which turns with the pendulum (back by
 #   $D(R-r)/r$ while q1 turns D), that is $D\,R/r = \arctan\lvert F/N\rvert_\mathrm{start} + \arctan\mu_s$:
 #   the column "from F/N", close to the measured D.
@@ -306,7 +373,7 @@ fig.tight_layout()
 # the smallest and the largest clearance:
 
 # %%
-away = {}
+away, phase_stats = {}, {}
 for (key, c), s in sweep.items():
     if c not in (CLEARANCES[0], CLEARANCES[-1]):
         continue
@@ -325,12 +392,31 @@ for (key, c), s in sweep.items():
         text += (f", the first at t = {first:.2f} s, after swing end {before.sum()} of amplitude "
                  f"{DEG * rolls['amplitude'][before][-1]:.1f} deg" if before.any() else f", the first at t = {first:.2f} s")
     print(f"{LABELS[key]}, R/r = {1 + c:.3f}: {text}; amplitude at the end {s['summary']['final_amplitude_deg']:.1f} deg")
+    # where the rolling per swing end beyond the long roll comes from, swing end by swing end (before the first roll away)
+    first_away = runs[far, 0].min() if far.any() else math.inf
+    early_ends = rolls["t"] < first_away
+    extra_near = (rolls["near"] - rolls["duration"])[early_ends]  # short rolls near the swing end besides the long roll
+    extra_far = (rolls["per_end"] - rolls["near"])[early_ends]  # rolling in the window farther from the swing end
+    phase_stats[key, c] = dict(n=int(early_ends.sum()), phases=rolls["phases"][early_ends], extra_near=extra_near,
+                               extra_far=extra_far, excess=(rolls["per_end"] - rolls["duration"])[early_ends])
+    p = phase_stats[key, c]
+    print(f"    the {p['n']} swing ends before it: {p['phases'].min()} to {p['phases'].max()} rolling phases each (median "
+          f"{np.median(p['phases']):.0f}); rolling per swing end minus the long roll {1e3 * p['excess'].min():.1f} to "
+          f"{1e3 * p['excess'].max():.1f} ms, of which within an eighth of a period of the swing end "
+          f"{1e3 * p['extra_near'].min():.1f} to {1e3 * p['extra_near'].max():.1f} ms, farther {1e3 * p['extra_far'].max():.1f} ms at most")
 
 # %% [markdown]
 # With the paper's friction it never happens.  With more friction it starts at the paper's
 # clearance only once the swings have decayed, at the largest clearance from the early swings
-# on (the printed swing end and amplitude).  These phases are why, with more friction, the rolling
-# per swing end is so much longer than the long roll (the table), its mean more than its median.
+# on (the printed swing end and amplitude).
+#
+# Those late rolls are not why, with more friction, the rolling per swing end is longer than the
+# long roll (the table): at the paper's clearance, R/r = 1.002, that is so from the first swing ends
+# on, before any roll away from a swing end.  With more friction **several chatter troughs hold before the long
+# roll**: each of those swing ends has several rolling phases (the printed median), and the rolling
+# beyond the long roll lies almost all within an eighth of a period of the swing end (the printed
+# milliseconds).  Late in
+# the run rolls appear away from the swing ends as well, and add to the mean.
 
 
 # %% [markdown]
@@ -354,8 +440,10 @@ for key in FRICTION:
     f = np.array([s["f_bottom"] for _, s in rows])
     pred = np.array([math.sqrt(s["load"] / s["case"].mass * s["case"].pivot_inertia
                                / (s["case"].clearance * s["case"].centroidal_inertia)) / (2 * math.pi) for _, s in rows])
-    ax[0].loglog(c, f, "o", color=COLOURS[key], label=f"measured, {LABELS[key]}")
-    ax[0].loglog(c, pred, "-", color=COLOURS[key], lw=1, label="f1 with the measured load")
+    filled = key == "paper"  # the paper's friction filled and on top, more friction open and larger: both show
+    ax[0].loglog(c, f, "o" if filled else "s", color=COLOURS[key], mfc=COLOURS[key] if filled else "none",
+                 ms=5 if filled else 9, zorder=3 if filled else 2, label=f"measured, {LABELS[key]}")
+    ax[0].loglog(c, pred, "-" if filled else "--", color=COLOURS[key], lw=1, label=f"f1 with the measured load, {key} friction")
     ax[1].semilogx(c, 100 * (f / pred - 1), "o-", color=COLOURS[key], label=LABELS[key])
     formula_deviation[key] = f / pred - 1
     print(f"{LABELS[key]}: measured / formula - 1 = {100 * (f / pred - 1).min():+.1f} to {100 * (f / pred - 1).max():+.1f} %")
@@ -366,6 +454,8 @@ for a in ax:
     a.set_xlabel("(R - r) / r")
     a.grid(alpha=0.3, which="both")
     a.legend(fontsize=7)
+plain_log_ticks(ax[0])
+plain_log_ticks(ax[1], "x")
 fig.tight_layout()
 s0 = sweep["paper", CLEARANCES[0]]
 print(f"paper bearing: {s0['f_bottom']:.0f} Hz at the bottom of the first swing, where N = {s0['load'] / paper.weight:.2f} mg "
@@ -399,15 +489,18 @@ for key in FRICTION:
           + ", ".join(f"{n:.1f}" for n in periods[key]) + f"  (R/r = {1 + c[0]:g} ... {1 + c[-1]:g})")
 
 # %% [markdown]
-# Both exponents are close to +1/2, and a swing end's rolling lasts about the same number of
-# chatter periods at every clearance (more with more friction, which widens the angle the contact
-# may roll through).  Whatever the clearance, then, a simulation must resolve the chatter to get
+# Both exponents are close to +1/2 (the printed fits: between 0.4 and 0.6), and a swing end's
+# rolling lasts roughly the same number of chatter periods at every clearance: within about a tenth
+# with the paper's friction, within about a third with more friction (the printed row), and more of
+# them with more friction, which widens the angle the contact may roll through.  Whatever the clearance, then, a simulation must resolve the chatter to get
 # the rolling right: that is what the engines of [notebook 3](03_engines.py) are up against.
 #
 # ## See it: one swing end, any clearance
 #
-# The first swing end after the release, phases shaded (rolling green, transition orange), at
-# R/r = 1.05 with the paper's friction; the title lists the rolling phases near it.
+# The first swing end after the release, phases shaded (rolling green, transition orange; the
+# dashed line is q2' = 0), at R/r = 1.05 with the paper's friction; the title lists the rolling
+# phases near it.  The slider sets mu_s and keeps mu_k = mu_s - 0.02, the paper's gap: so mu_s = 0.35
+# is not the sweep's "more friction" (mu_k 0.30, mu_s 0.35).
 
 # %%
 def swing_end_view(clearance=0.05, mu_static=0.15):
@@ -417,8 +510,10 @@ def swing_end_view(clearance=0.05, mu_static=0.15):
     tr = simulate("coulomb", case, t_end=1.2, sample_dt=2e-4)
     te = metrics.pendulum_swing_ends(case, tr.t, tr.q2, tr.q2dot, window_share=0.5).t[1]
     fig = plotting.compare([tr], channels=("q1", "q2", "slip"), window=(te - 0.15, te + 0.2), shade=tr)
+    for a in fig.axes:
+        a.axvline(te, color="k", lw=0.8, ls="--")  # the swing end, q2' = 0
     rolling = [1e3 * (b - a) for a, b in metrics.phase_runs(tr.t, tr.phase, "rolling") if abs(a - te) < 0.2]
-    fig.axes[0].set_title(f"R/r = {1 + clearance:.4f}, mu_s = {mu_static:.2f}: rolling "
+    fig.axes[0].set_title(f"R/r = {1 + clearance:.4f}, mu_s = {mu_static:.2f}, mu_k = {case.mu_kinetic:.2f}: rolling "
                           + ", ".join(f"{d:.1f}" for d in rolling) + " ms")
     return fig
 

@@ -149,7 +149,10 @@ PROBES = {
         eig_fast=fast_mode, eig_slow=slow, w0=w0, launch=np.median(launch), rms=rms,
         periods_per_half_swing=metrics.motion_summary(case, tr)["q1_frequency_hz"] * np.mean(np.diff(ends.t)),
         predicted_loss=predicted * DEG, mean_loss=metrics.motion_summary(case, tr)["mean_loss_per_half_swing_deg"],
-        amplitudes=np.abs(ends.q2) * DEG, above_mg_share=above_mg_share)""",
+        amplitudes=np.abs(ends.q2) * DEG, above_mg_share=above_mg_share,
+        release_rolls=release_rolls, release_failed=release_failed, amplitude_factor=amplitude_factor,
+        predicted_factor=predicted * amplitude_factor.mean() * DEG,
+        predicted_effective=2 * effective / (MG * case.arm_length) * amplitude_factor.mean() * DEG)""",
     "02": """dict(
         steps=steps, q2_difference=q2_difference, rho_exact=rho_exact, rho_paper=case.mu_kinetic * case.journal_radius,
         final={n: float(a[-1] * DEG) for n, (t, a) in ends.items()},
@@ -165,7 +168,10 @@ PROBES = {
         tau_fit=tau_fit, c_fit=c_fit, c_energy=c_energy,
         residual={f"{k[0]} {k[1]}": v for k, v in residual.items()}, fc_largest=fc_diff.max(),
         loss_ref=loss_ref, fc_loss=np.mean(-np.diff(fc)) * DEG,
-        factor=math.exp(-c_fit * math.pi / (2 * I * omega)), fit_ratios=a_fit[1:] / a_fit[:-1])""",
+        factor=math.exp(-c_fit * math.pi / (2 * I * omega)), fit_ratios=a_fit[1:] / a_fit[:-1],
+        torque_ends=torque_ends, torque_bottom=torque_bottom, amplitude_factor=amplitude_factor,
+        loss_effective=loss_effective.mean(), loss_measured=loss_measured.mean(),
+        loss_small_swing=2 * effective / (MG * case.arm_length) * DEG, factor_drop=factor_drop)""",
     "04": """dict(
         clearances=CLEARANCES, phi_s=phi_s, mu={k: v for k, v in FRICTION.items()},
         per_end_median={k: [float(np.median(s["rolls"]["per_end"])) for (kk, c), s in sweep.items() if kk == k] for k in FRICTION},
@@ -183,7 +189,11 @@ PROBES = {
         away={f"{k} {c}": v for (k, c), v in away.items()},
         formula_deviation=formula_deviation, periods=periods, period_slopes=period_slopes, roll_slopes=roll_slopes,
         f_bottom_paper=sweep["paper", CLEARANCES[0]]["f_bottom"], load_paper=sweep["paper", CLEARANCES[0]]["load"] / paper.weight,
-        mean_paper=mean_paper, mean_wide=mean_wide, back_formula=back_formula[before], back_measured=rolls["q1_back"][before])""",
+        mean_paper=mean_paper, mean_wide=mean_wide, back_formula=back_formula[before], back_measured=rolls["q1_back"][before],
+        phi_k=phi_k, report_check={str(k): v for k, v in report_check.items()}, report_same=same, report_with_release=with_release,
+        phase_stats={f"{k} {c}": {n: x for n, x in p.items()} for (k, c), p in phase_stats.items()},
+        rolls_mean={k: [1e3 * float(np.mean(s["rolls"]["per_end"])) for (kk, c), s in sweep.items() if kk == k] for k in FRICTION},
+        ends_counted={k: [[s["summary"]["swing_ends"], int(s["rolls"]["t"].size)] for (kk, c), s in sweep.items() if kk == k] for k in FRICTION})""",
     "03": """dict(
         names=NAMES, against={l: a for l, (t, a) in runs.items()}, failed=failed,
         amp_passed={l: table[l]["swing_amplitude_error"].passed for l in table},
@@ -197,6 +207,9 @@ PROBES = {
         hold={l: {k: v for k, v in x.items() if k != "tr"} for l, x in hold.items()}, slide=slide, kinetic_angle=kinetic_angle,
         hold_ref_end={a: float(r.q1[-1] * DEG) for a, r in hold_ref.items()},
         hold_ref_slip=float(np.max(np.abs(hold_ref["paper"].slip))),
+        hold_ref_facts=hold_ref_facts, q2_slide=q2_slide, lever=lever, eps_hold=hold_case.eps_roll,
+        mean_loss=globals().get("mean_loss"), spread=globals().get("spread"), bouncing=BOUNCING,
+        ring_hold_end=globals().get("end_ring"),
         rolling=rolling, gain_ref=gain_ref, recovered=recovered, amp_change=amp_change, two=TWO,
         period=period, dt0s=dt0s, n_peak=globals().get("n_peak"), mg=one_mu.weight,
         ref_slow_peak=float(np.max(metrics.slow_part(ref["one mu"].normal_force, 1e-4, f1)[(ref["one mu"].t > 0.1) & (ref["one mu"].t < HALF[1] - 0.1)])))""",
@@ -327,6 +340,15 @@ def test_journal_bearing_text(executed) -> None:
     # exercises 1 and 3
     assert abs(v["eig_fast"] / v["f1"] - 1) < 0.005 and abs(v["eig_slow"] / (v["w0"] / (2 * math.pi)) - 1) < 0.005
     assert v["predicted_loss"] < v["mean_loss"] and v["above_mg_share"] > 0.5
+    # exercise 3's large-amplitude factor: a few to ten per cent; with it and the effective torque the loss is met
+    assert 1.02 < min(v["amplitude_factor"]) and max(v["amplitude_factor"]) < 1.12
+    assert v["predicted_loss"] < v["predicted_factor"] < v["mean_loss"]
+    assert abs(v["predicted_effective"] / v["mean_loss"] - 1) < 0.03
+    # the release figure: one roll, swing end 0's rolling in the table; a failed entry before it
+    assert len(v["release_rolls"]) == 1 and abs(1e3 * (v["release_rolls"][0][1] - v["release_rolls"][0][0]) - 1e3 * v["per_end"][0]) < 0.1
+    assert len(v["release_failed"]) >= 1 and max(v["release_failed"]) < v["release_rolls"][0][0]
+    # J is the pendulum's centroidal inertia; time axes of the zooms in ms
+    assert "centroidal inertia" in text and "journal's own inertia" not in text and source.count("as_ms(fig)") >= 2
 
 
 def claim_verdicts() -> dict[str, str]:
@@ -370,6 +392,19 @@ def test_four_friction_models_text(executed) -> None:
     assert v["rolling_min"] < 0 and abs(v["fn_max"]) <= v["mu_s"] + 1e-9 and abs(v["fn_min"]) <= v["mu_s"] + 1e-9
     assert abs(max(abs(v["fn_min"]), abs(v["fn_max"])) - v["mu_s"]) < 1e-3
     assert v["dahl_min"] < 0 and v["dahl_negative_ms"] < 5
+    assert abs(v["dahl_min"] + v["tau_paper"]) < 0.02 * v["tau_paper"], "Dahl's dip is full depth, to -tau_s"
+    # tau_C: too high near the swing ends, too low through the bottom and on average
+    assert v["torque_ends"] < v["quasi_static"] < v["torque_bottom"] and v["quasi_static"] < v["effective"]
+    # the large-amplitude factor A / sin A: above 1, larger for larger swings; with it the effective torque gives the
+    # measured loss, without it too little; it accounts for part of Coulomb's drop in loss, not all
+    af = v["amplitude_factor"]
+    assert min(af) > 1 and af[0] > af[-1]
+    assert abs(v["loss_effective"] / v["loss_measured"] - 1) < 0.03 and v["loss_small_swing"] < 0.97 * v["loss_measured"]
+    coulomb_drop = (sum(loss[:3]) / 3) / (sum(loss[-3:]) / 3) if (loss := v["loss_ref"]) else 0
+    assert 1 < v["factor_drop"] < coulomb_drop
+    # one symbol per quantity (the load is P, R the bearing radius), labels in plain units
+    source = notebook("02").read_text()
+    assert "load P on the journal" in source and "unit.split" not in source and "plus the power law" in source
     # the torques: tau_s below the quasi-static torque, which is below the effective one
     assert v["tau_paper"] < v["quasi_static"] < v["effective"]
     # the fits: tau_s on the effective torque, both paper values well below the fits
@@ -415,7 +450,8 @@ def test_clearance_text(executed) -> None:
         k = r.split()[0]
         before = [b for e, b in zip(v["early"][r], v["back"][r]) if e > 0]
         assert sum(b > 0 for b in before) >= len(before) - 1, r  # one exception: a late roll of a nearly stopped swing
-        assert max(v["net"][r]) < 2 * v["phi_s"][k], r
+        assert max(v["net"][r]) < v["phi_k"][k] + v["phi_s"][k] < 2 * v["phi_s"][k], r
+        assert sum(x < 0 for x in v["ratio_start"][r]) >= len(v["ratio_start"][r]) - 1, r  # starts on the far side
         inside = [x for x in v["ratio_start"][r] if abs(x) < v["mu"][k][0]]
         assert len(inside) >= len(v["ratio_start"][r]) - 1, r
         assert max(abs(x) for x in v["turn_error"][r]) < math.radians(2), r
@@ -433,8 +469,30 @@ def test_clearance_text(executed) -> None:
     # exercise 1: the square-root prediction is a few per cent long; exercise 3: the backward turn
     assert 0 < v["mean_paper"] * math.sqrt(0.1 / 0.002) / v["mean_wide"] - 1 < 0.1
     assert max(v["back_measured"]) / max(v["back_formula"]) - 1 < 0.15
-    # the table's mean is the report's quantity (metrics.motion_summary over 15 s)
-    assert "motion_summary" in markdown(nb)
+    # the table's mean is the report's quantity (metrics.motion_summary, i.e. metrics.rolling_per_swing_end, over 15 s),
+    # and so is every per-swing-end number of the notebook; the report's table counts the release as a swing end
+    text = markdown(nb)
+    assert "motion_summary" in text and "rolling_per_swing_end" in text
+    for k in keys:
+        assert all(abs(a - b) < 1e-9 for a, b in zip(v["rolls_mean"][k], v["per_end_mean"][k])), k
+        assert all(n_summary == n_here + 1 for n_summary, n_here in v["ends_counted"][k]), k
+    # against the committed report: the same numbers, or (a report older than rolling_per_swing_end) the release's
+    # roll counted in, which makes every one of the report's numbers the larger
+    if v["report_check"]:
+        assert v["report_same"] or v["report_with_release"]
+        if not v["report_same"]:
+            assert all(report > here for report, here, _ in v["report_check"].values())
+    # with more friction at the paper's clearance: rolling per swing end exceeds the long roll from the first swing
+    # ends on, before any roll away from a swing end; several phases per swing end, the excess almost all near it
+    p = v["phase_stats"][f"more {v['clearances'][0]}"]
+    assert p["n"] >= 5 and min(p["excess"]) > 0 and sorted(p["phases"])[len(p["phases"]) // 2] >= 3
+    assert min(p["extra_near"]) > 0 and sum(p["extra_far"]) < 0.2 * sum(p["extra_near"])
+    # the number of chatter periods per rolling time: within about a tenth (paper friction), a third (more)
+    assert max(v["periods"]["paper"]) / min(v["periods"]["paper"]) < 1.12
+    assert max(v["periods"]["more"]) / min(v["periods"]["more"]) < 1.4
+    # the slider's figure marks q2' = 0 and says mu_k = mu_s - 0.02
+    source = notebook("04").read_text()
+    assert "axvline(te" in source and "mu_s - 0.02" in text
 
 
 #: Every number notebook 3's Markdown may contain: the case (mu_k, mu_s, the hold's 0.14), the run (2.5 s, the
@@ -465,7 +523,13 @@ def test_engines_text(executed) -> None:
     assert {"q1_sliding_frequency_error", "normal_force_range_error"} <= set(v["failed"]["pymunk-ring"]) <= {
         "q1_sliding_frequency_error", "q1_fast_amplitude_error", "normal_force_range_error", "normal_force_hf_rms_error"}
     assert ring["freq_error"] < -30 and ring["amplitude"] < 20
-    assert ring["spike_corner"] > 3 * ring["spike_elsewhere"] and ring["slow_max_ring"] > ring["slow_max_ref"]
+    assert ring["slow_max_ring"] > ring["slow_max_ref"]
+    # no spike of the corners' own: the release's is the largest (left out), after it the largest sit within 5 ms of a
+    # phase change of the reference, and away from those a corner crossing is no worse than a flat side; q1 dwells at
+    # the corners (more than the even 50 % of the time within a quarter side of one)
+    assert ring["spike_release"] > ring["spike_change"] >= max(ring["spike_corner"], ring["spike_elsewhere"])
+    assert ring["max_from_change"] < 5 and ring["spike_corner"] < 1.25 * ring["spike_elsewhere"]
+    assert ring["dwell"] > 55
     finer = [v["finer"][k] for k in sorted(v["finer"], key=int)]
     assert all(b["hf"] < a["hf"] for a, b in itertools.pairwise(finer))
     assert all(f["freq"] < -30 and f["size"] < 20 for f in finer)
@@ -477,11 +541,19 @@ def test_engines_text(executed) -> None:
         assert a + (b - a) / 3 < c_min < b - (b - a) / 3, (a, b, c_min)
         assert inside[0][1] > 1.05 * x_min and inside[-1][1] > 1.05 * x_min
     # the step study: swing ends far below 0.1 deg at every step; the chatter converges as the step shrinks;
-    # a coarse step can lose contact
+    # a coarse step can lose contact; the amplitude is the quantity far from converged at 4 dt0 (exercise 2)
     for name, t in v["trend"].items():
         assert t["amp_max"] < 0.1 and abs(t["freq_fine"]) < abs(t["freq_coarse"]), name
         assert abs(t["size_fine"] - 100) < abs(t["size_coarse"] - 100), name
+        assert abs(t["size_coarse"] - 100) > abs(t["freq_coarse"]), name
+        assert ("bouncing" not in t["way"]) or t["lost_coarse"] > v["bouncing"], name
     assert any(t["lost_coarse"] > 0 for t in v["trend"].values())
+    # the chatter reference is undamped while sliding: within a half swing it falls and rises again (tested above);
+    # goal 2: half swing by half swing the engines that keep a chatter differ little, the step study separates a rigid
+    # contact (it bounces at 4 dt0) from the penalty one (it does not)
+    assert v["spread"] < 15 and all(x < 20 for x in v["mean_loss"].values())
+    assert v["trend"]["pymunk-tangent"]["lost_coarse"] > v["bouncing"] >= v["trend"]["exudyn"]["lost_coarse"]
+    assert 4 in v["trend"]["pymunk-tangent"]["bouncing"] and not v["trend"]["exudyn"]["bouncing"]
     # stiffness: the stiffer contact is closer to the reference; k0 sinks a thousandth of the clearance under the
     # bottom's load, a little less under mg (exercise 3), N_peak the load at the bottom of the first swing
     soft, stiff = v["stiffness"]["0.2"], v["stiffness"]["10.0"]
@@ -497,10 +569,20 @@ def test_engines_text(executed) -> None:
     assert b["stock"]["n_max"] > v["bounce_ref_max"] and b["stiff"]["n_max"] > v["bounce_ref_max"]
     # static-hold: one coefficient slides to the kinetic friction angle like the aligned reference; the stiction
     # variant holds it and creeps; the reference's held contact does not slip at all
-    h = v["hold"]
-    assert not h["mujoco"]["held"] and abs(h["mujoco"]["change"] - v["slide"]) < 0.05
-    assert abs(v["hold_ref_end"]["one mu"] - v["kinetic_angle"]) < 0.1
+    # held is judged by the pendulum (q2), not by q1: native MuJoCo moves as far as the aligned reference; the aligned
+    # reference's q1 dips well below the kinetic angle while rolling (its slip below eps1), so its endpoint is no test
+    h, r1 = v["hold"], v["hold_ref_facts"]["one mu"]
+    assert not h["mujoco"]["held"] and abs(h["mujoco"]["q2_moves"] / v["q2_slide"] - 1) < 0.2
+    assert r1["q1_min"] < v["kinetic_angle"] - 0.5 and r1["slip_at_min"] < v["eps_hold"] and abs(v["lever"] - 500) < 1
+    assert v["hold_ref_facts"]["paper"]["q2_moves"] == 0
+    # mujoco-stiction holds (its pendulum moves less than a tenth as far) and creeps; its q1 rocks by rolling (q1 moves
+    # r/(R - r) times as far as q2); the reference's held contact does not slip at all
     assert h["mujoco-stiction"]["held"] and h["mujoco-stiction"]["slip"] > 0 and v["hold_ref_slip"] == 0
+    assert h["mujoco-stiction"]["q2_moves"] < 0.1 * v["q2_slide"] and abs(h["mujoco-stiction"]["lever"] / v["lever"] - 1) < 0.1
+    for label, x in h.items():  # "held" means the pendulum stays put; the engine's own rolling share does not decide it
+        assert x["held"] == (x["q2_moves"] < 0.1 * v["q2_slide"]), label
+    # the what-would-you-check prompt: the ring's journal ends below the kinetic angle on static-hold
+    assert v["ring_hold_end"] is None or v["ring_hold_end"] < v["kinetic_angle"]
     # stiction: mu_s lengthens every rolling phase of the reference, and hardly changes the swing
     paper, one = v["rolling"]["coulomb, mu_s = 0.15 (paper)"], v["rolling"]["coulomb, mu_s = mu_k"]
     assert all(a > b for a, b in zip(paper, one)) and v["gain_ref"] > 0 and v["amp_change"] < 0.01
