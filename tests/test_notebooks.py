@@ -27,6 +27,8 @@ from pathlib import Path
 
 import pytest
 
+from tests.kernel_replies import poll_kernel_replies_in_short_steps
+
 jupytext = pytest.importorskip("jupytext")
 nbclient = pytest.importorskip("nbclient")
 pytest.importorskip("ipykernel")
@@ -89,6 +91,7 @@ def execute(path: Path, kernel_dir: Path, extra_path: tuple[Path, ...] = (), pro
             "def _plain(o):\n"
             "    return o.tolist() if hasattr(o, 'tolist') else float(o)\n"
             f"print({PROBE_MARK!r} + _json.dumps({probe}, default=_plain))"))
+    poll_kernel_replies_in_short_steps()
     km = AsyncKernelManager(kernel_name=KERNEL, kernel_spec_manager=KernelSpecManager(kernel_dirs=[str(kernel_dir)]))
     client = nbclient.NotebookClient(nb, km=km, kernel_name=KERNEL, timeout=CELL_TIMEOUT, allow_errors=False,
                                      resources={"metadata": {"path": str(path.parent)}})
