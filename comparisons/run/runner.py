@@ -359,8 +359,8 @@ class _Fresh(_Child):
 def warm_up(jobs: Sequence[Job], seen: set | None = None) -> None:
     """Run each reference model of `jobs` once, briefly, before forking: the compiled (numba) kernels
     are then loaded once here and shared, instead of loaded from the cache in every child (~1 s each).
-    `run_jobs` calls it just before it forks a model's first job, so that the loading overlaps the
-    engines' runs (the heaviest, started first) instead of delaying them; `seen` holds the models done."""
+    `run_jobs` calls it once the first jobs (the heaviest, engines) are started, so that the loading
+    overlaps their runs instead of delaying them; `seen` holds the models done."""
     from . import registry
 
     seen = set() if seen is None else seen
@@ -404,21 +404,31 @@ def run_jobs(jobs: Sequence[Job], workers: int = 2, timeout: float | None = 120.
             done(job, result, time.perf_counter() - wall0, _last_simulate_wall[0])
         return out
     pending, running, warmed = list(order), {}, set()
+
+    def fill() -> None:
+        while pending and len(running) < max(1, workers):
+            job = pending.pop(0)
+            if mode == "fork":
+                warm_up([job], warmed)
+            child = _Fork(job, timeout, reporter(job)) if mode == "fork" else _Fresh(job, timeout, reporter(job), env)
+            running[job.key] = child
+            hook("start", job, {})
+
     try:
-        while pending or running:
-            while pending and len(running) < max(1, workers):
-                job = pending.pop(0)
-                if mode == "fork":
-                    warm_up([job], warmed)
-                child = _Fork(job, timeout, reporter(job)) if mode == "fork" else _Fresh(job, timeout, reporter(job), env)
-                running[job.key] = child
-                hook("start", job, {})
+        fill()
+        if mode == "fork":  # the heaviest (engines) run meanwhile: the kernels are loaded before a model's turn
+            warm_up(pending, warmed)
+        while running:
             mp.connection.wait([h for child in running.values() for h in child.handles], timeout=0.2)
+            finished = []
             for key, child in list(running.items()):
                 result = child.poll()
                 if result is not None:
                     del running[key]
-                    done(child.job, result, child.wall, child.simulate_wall)
+                    finished.append((child, result))
+            fill()  # the free workers first: the ``done`` hooks (a report measures its pairs there) run beside them
+            for child, result in finished:
+                done(child.job, result, child.wall, child.simulate_wall)
     finally:
         for child in running.values():
             child.kill()
