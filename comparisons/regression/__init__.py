@@ -41,11 +41,14 @@ drift unless halving the step loses one too.  Consequences for the smooth quanti
 first-order engine (swing-end amplitudes and times, the q2 curve): doubling the step moves them
 by about 2 |q(dt/2) - q(dt)|, within the tolerance, four times the step by about 6x, beyond it.
 Quantities of the fast contact mode (q1's chatter frequency and RMS, N) converge irregularly
-and may flag a doubled step as well (pymunk-tangent and exudyn over 2 s do).
+and may flag a doubled step as well.
 
 Measured on the paper case (comparisons/baselines/paper.json): the swing-end amplitude tolerance
-is 0.001 deg for both Exudyn engines (the floor: halving the step changes them by 1e-4 deg),
-0.072 deg for pymunk-tangent and 0.096 deg for pymunk-ring (3 x 0.024 and 0.032 deg).
+is the floor, 0.001 deg, for both Exudyn and both MuJoCo engines and for pymunk-tangent (halving
+the step changes them by less than 3e-4 deg), 0.0016 deg for pymunk-stiction and 0.096 deg for
+pymunk-ring (3 x 0.032 deg: the polygon's error depends on the step).  pymunk-tangent at four
+times its step moves them by 0.014 deg and loses contact in half its samples: drift, named
+(tests/comparisons/test_baselines.py).
 
 Modules: ``curves`` (the stored curves), ``baseline`` (the files, checksums and their checks),
 ``record`` (the runs of a baseline and its document), ``drift`` (the drift rule and the

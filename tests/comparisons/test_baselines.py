@@ -129,13 +129,15 @@ def test_changed_friction_coefficient_is_drift_and_named(copy, tmp_path, capsys)
 
 
 def test_four_times_the_step_is_drift_and_named(copy, tmp_path, capsys):
-    # 4 x dt: a first-order engine's results move by ~6 x |q(dt/2) - q(dt)|, twice the tolerance
+    # 4 x dt: the swing-end amplitudes move by 0.014 deg, 14 x their tolerance (3 x the dt -> dt/2 change), and the
+    # journal is out of contact in half the samples (elasticity 1 - dt/T1 no longer keeps it on the wall); q2 as a
+    # whole stays inside its tube (+-0.019 deg, +-0.25 ms), so the curve alone would not have caught it
     rc = main(["check", "--baseline", str(copy), "--engines", "pymunk-tangent", "--set", "pymunk-tangent.dt=4e-4",
                "--report", str(tmp_path), "--no-obtained"])
     out = capsys.readouterr().out
     assert rc == 1
     _, drifted = _drift_rows(tmp_path)
-    assert {"swing_end_amplitudes", "q2_curve", "metric:swing_amplitude_error"} <= drifted["pymunk-tangent"], drifted
+    assert {"swing_end_amplitudes", "metric:swing_amplitude_error", "metric:contact_lost_share"} <= drifted["pymunk-tangent"], drifted
     assert "setting dt: 0.0001 -> 0.0004" in out and "pymunk 7" in out
 
 
