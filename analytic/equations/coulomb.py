@@ -140,6 +140,21 @@ def rhs(t, y, p, dy):
 
 
 @njit(cache=True, inline="always")
+def slip_exits(slip, p, g):
+    """g[0] and g[2] of the sliding and transition modes from the slip (R - r) q1' + r q2' (Eq. 5):
+    sliding ends when the slip falls below eps_roll (g[0] falling); a transition ends when it reaches
+    eps_slip (g[0] rising) or goes the other way (g[2] falling).  s is the slip direction this
+    friction opposes."""
+    s = -p[_FDIR]
+    if p[_MODE] == SLIDING:
+        g[0] = s * slip - p[_EPS1]
+        g[2] = 1.0
+    else:
+        g[0] = s * slip - p[_EPS2]
+        g[2] = s * slip + p[_EPS1]
+
+
+@njit(cache=True, inline="always")
 def events(t, y, p, g):
     """g[0]: mode exit; g[1]: normal force (contact lost at 0); g[2]: slip reversed in transition;
     g[3]: the sliding equations' distance from their Painlevé singularity, relative, less the margin."""
@@ -152,13 +167,7 @@ def events(t, y, p, g):
         g[3] = 1.0
     else:
         q1dd, q2dd, N = sliding_accel(q1, q2, q1d, q2d, p[_FDIR], p)
-        s = -p[_FDIR]  # slip direction that this friction opposes
-        if p[_MODE] == SLIDING:
-            g[0] = s * slip - p[_EPS1]  # slip_below_eps_roll (falling)
-            g[2] = 1.0
-        else:
-            g[0] = s * slip - p[_EPS2]  # slip_reached_eps_slip (rising)
-            g[2] = s * slip + p[_EPS1]  # slip went the other way (falling)
+        slip_exits(slip, p, g)
         g[3] = painleve_ratio(q1, q2, p[_FDIR], p) - PAINLEVE_MARGIN  # falling
     g[1] = N
 
@@ -194,13 +203,7 @@ def rhs_events(t, y, p, dy, g):
         F = p[_FDIR] * p[_MUK] * N
         dy[2] = q1dd
         dy[3] = q2dd
-        s = -p[_FDIR]
-        if p[_MODE] == SLIDING:
-            g[0] = s * slip - p[_EPS1]
-            g[2] = 1.0
-        else:
-            g[0] = s * slip - p[_EPS2]
-            g[2] = s * slip + p[_EPS1]
+        slip_exits(slip, p, g)
         g[3] = painleve_ratio(q1, q2, p[_FDIR], p) - PAINLEVE_MARGIN
     g[1] = N
     dy[4] = F * (c * q1d + p[_R_J] * q2d)
@@ -344,13 +347,7 @@ def slip_events(t, y, p, g):
     g[2] from q1', q2' (y[2], y[3]) exactly as `events` computes them, 1 for g[1] and g[3]."""
     q1d, q2d = y[2], y[3]
     slip = (p[_R_B] - p[_R_J]) * q1d + p[_R_J] * q2d
-    s = -p[_FDIR]
-    if p[_MODE] == SLIDING:
-        g[0] = s * slip - p[_EPS1]
-        g[2] = 1.0
-    else:
-        g[0] = s * slip - p[_EPS2]
-        g[2] = s * slip + p[_EPS1]
+    slip_exits(slip, p, g)
     g[1] = 1.0
     g[3] = 1.0
 

@@ -19,7 +19,7 @@ import numpy as np
 from numba import njit
 
 from ..case import Case
-from .pendulum import pin_load
+from .pendulum import pin_load, reversals_only
 
 
 def params(case: Case) -> np.ndarray:
@@ -46,10 +46,7 @@ def rhs(t, y, p, dy):
     dy[3] = -y[2] * y[1]
 
 
-@njit(cache=True, inline="always")
-def events(t, y, p, g):
-    g[0] = y[1]
-    g[1] = 1.0
+events = reversals_only
 
 
 @njit(cache=True)

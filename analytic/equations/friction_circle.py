@@ -19,7 +19,7 @@ from numba import njit
 
 from ..case import Case
 from ..errors import CaseError
-from .pendulum import pin_load
+from .pendulum import pin_load, reversals_only
 
 
 def params(case: Case) -> np.ndarray:
@@ -55,10 +55,7 @@ def rhs(t, y, p, dy):
     dy[2] = -pin_load(y[0], y[1], a, p[1], p[2], p[3]) * p[4] * p[5] * abs(y[1])
 
 
-@njit(cache=True, inline="always")
-def events(t, y, p, g):
-    g[0] = y[1]
-    g[1] = 1.0
+events = reversals_only
 
 
 @njit(cache=True)

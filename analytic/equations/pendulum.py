@@ -16,6 +16,14 @@ EVENT_DIRECTIONS = np.array([0.0, -1.0])
 
 
 @njit(cache=True, inline="always")
+def reversals_only(t, y, p, g):
+    """The event functions of a model whose bearing load never vanishes (Dahl, the friction circle):
+    g[0] = q', and g[1] = 1 (no loss of contact to look for)."""
+    g[0] = y[1]
+    g[1] = 1.0
+
+
+@njit(cache=True, inline="always")
 def pin_load(q, qd, qdd, m, L, g):
     """|R| of Eq. 13: the resultant of gravity and inertia forces on the journal, N."""
     x = L * qdd + g * np.sin(q)

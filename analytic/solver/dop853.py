@@ -175,20 +175,13 @@ def _dense_coefficients(kind, t, y, y_new, h, p, K, F, ytmp):
 @njit(cache=True, inline="always")
 def _interp(F, y_old, x, out, m):
     """Dense output at fraction x of the step, components 0..m-1."""
-    for j in range(m):
-        v = 0.0
-        for i in range(POWER):
-            v += F[POWER - 1 - i, j]
-            if i % 2 == 0:
-                v *= x
-            else:
-                v *= 1.0 - x
-        out[j] = v + y_old[j]
+    _interp_range(F, y_old, x, out, 0, m)
 
 
 @njit(cache=True, inline="always")
 def _interp_range(F, y_old, x, out, j0, j1):
-    """Dense output at fraction x of the step, components j0..j1-1 (each as `_interp` gives it)."""
+    """Dense output at fraction x of the step, components j0..j1-1: the nested form of the 7th-order
+    interpolant, multiplied by x and 1 - x in turn."""
     for j in range(j0, j1):
         v = 0.0
         for i in range(POWER):
