@@ -61,7 +61,7 @@ def test_swing_end_amplitudes_match_the_reference(runs, name):
     # 0.1 deg: the requirement.  The studies find at most 0.0022 deg over all 12 swing
     # ends for every step from 2.5e-5 to 4e-4 s, contact stiffness 30-10 000 m g / (R - r),
     # damping 0.1-2 of critical and friction zone 0.1-10 eps_roll (0.0004 / 0.0003 deg at the
-    # defaults): the penalty contact and the regularization cost nothing visible in the
+    # defaults of that study; the default is now 0.01 eps_roll, the study's base row): the penalty contact and the regularization cost nothing visible in the
     # amplitude, so 0.1 deg holds with a factor of 45 and would flag a modelling error.
     tr, ref = runs[name]
     err = amplitude_errors(tr, ref)

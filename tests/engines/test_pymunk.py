@@ -3,7 +3,7 @@
 Every tolerance comes from the studies of the former tests/benchmarks/bench_pymunk.py and of
 bench_sensitivity.py (numbers in tests/benchmarks/README.md, section "pymunk"); the derivation
 is written next to it.  The 10 s runs are made once per module: the ring at its defaults, the
-tangent engine at its defaults and with the static/kinetic switch.
+tangent engine at its defaults and pymunk-stiction (the tangent with Chipmunk's static/kinetic switch).
 """
 
 from __future__ import annotations
