@@ -21,6 +21,28 @@ _SCALE = {"q1": np.degrees(1.0), "q2": np.degrees(1.0), "q1dot": np.degrees(1.0)
           "normal_force": 1.0, "slip": 1e3, "friction_work": 1.0}
 
 
+#: Samples kept per line by `envelope`: 2 per pixel column of a 10-inch figure at `DPI` (the widest here).
+COLUMNS = 2200
+
+
+def envelope(t: np.ndarray, y: np.ndarray, columns: int = COLUMNS) -> tuple[np.ndarray, np.ndarray]:
+    """(t, y) thinned to what a line drawn across ``columns / 2`` pixel columns shows: in each of `columns`
+    equal runs of samples its first, lowest, highest and last sample, in time order (the "M4" reduction:
+    the drawn line covers the same pixels as the full one).  Short or non-finite signals are kept whole."""
+    t, y = np.asarray(t), np.asarray(y)
+    n = y.size
+    k = n // columns
+    if k < 4 or not np.all(np.isfinite(y)):
+        return t, y
+    m = (n // k) * k
+    blocks = y[:m].reshape(-1, k)
+    base = np.arange(0, m, k)
+    idx = np.concatenate([base, base + k - 1, base + np.argmin(blocks, axis=1), base + np.argmax(blocks, axis=1),
+                          np.arange(m, n)])
+    idx = np.unique(idx)
+    return t[idx], y[idx]
+
+
 def compare(trajs: Sequence[Trajectory], channels: Sequence[str] = ("q2",), labels: Sequence[str] | None = None,
             window: tuple[float, float] | None = None, shade: Trajectory | None = None) -> Figure:
     """One axis per channel, one line per trajectory (labelled by source by default).
@@ -59,8 +81,8 @@ def shade_phases(ax, tr: Trajectory) -> None:
 def paper_figure_2(tr: Trajectory) -> Figure:
     """The paper's Fig. 2: contact angle q1 (solid) and pendulum angle q2 (dashed) vs t."""
     fig, ax = plt.subplots(figsize=(9, 4))
-    ax.plot(tr.t, np.degrees(tr.q1), "-", lw=0.5, color="k", label="q1 (contact angle)")
-    ax.plot(tr.t, np.degrees(tr.q2), "--", lw=1.2, color="C0", label="q2 (pendulum angle)")
+    ax.plot(*envelope(tr.t, np.degrees(tr.q1)), "-", lw=0.5, color="k", label="q1 (contact angle)")
+    ax.plot(*envelope(tr.t, np.degrees(tr.q2)), "--", lw=1.2, color="C0", label="q2 (pendulum angle)")
     ax.set_xlabel("t (s)")
     ax.set_ylabel("angle (deg)")
     ax.set_title(f"{tr.source}: contact angle and pendulum angle (paper Fig. 2)")
@@ -75,7 +97,7 @@ def paper_figure_3(trajs: Sequence[Trajectory]) -> Figure:
     styles = {"coulomb": "-", "dahl": "--", "friction-circle": "-.", "viscous": ":", "viscous-power": (0, (1, 3))}
     fig, ax = plt.subplots(figsize=(9, 4))
     for tr in trajs:
-        ax.plot(tr.t, np.degrees(tr.q2), linestyle=styles.get(tr.source, "-"), lw=1.1, label=tr.source)
+        ax.plot(*envelope(tr.t, np.degrees(tr.q2)), linestyle=styles.get(tr.source, "-"), lw=1.1, label=tr.source)
     ax.set_xlabel("t (s)")
     ax.set_ylabel("pendulum angle q (deg)")
     ax.set_title("Pendulum motion with each friction model (paper Fig. 3)")

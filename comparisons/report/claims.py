@@ -15,7 +15,7 @@ The criteria that turn words into numbers are stated in each claim's ``criterion
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, Mapping
 
 import numpy as np
@@ -58,10 +58,45 @@ class _Stats:
         return np.abs(self.sig.ends.q2) * DEG
 
 
-def _stats(case: Case, tr: Trajectory, event_tol: float) -> _Stats:
+def on_own_grid(result: Any, case: Case, tr: Trajectory, event_tol: float = 0.0) -> tuple[Trajectory, metrics.Signals]:
+    """`tr` on its own uniform grid (``metrics.on_grid([tr], metrics.common_grid([tr]))``) and its signals on
+    `case` with `event_tol`.  Where a pair's metrics already put `tr` on that very grid (`PairResult.on_grid`),
+    those samples are taken instead of resampling again (the same function on the same grid: the same bits),
+    and a reference's signals from the pairs' cache (`ComparisonResult.signal_cache`; only the merged rolling
+    phases depend on the event tolerance)."""
     grid = metrics.common_grid([tr])
-    (g,) = metrics.on_grid([tr], grid)
-    return _Stats(g, metrics.signals(case, g, event_tol))
+    g = _on_pair_grid(result, tr, grid)
+    if g is None:
+        (g,) = metrics.on_grid([tr], grid)
+    cached = _cached_signals(result, case, g)
+    if cached is None:
+        return g, metrics.signals(case, g, event_tol)
+    return g, replace(cached, rolling_merged=metrics.phase_runs(g.t, g.phase, "rolling", merge_gap=event_tol,
+                                                                min_samples=metrics.MIN_PHASE_SAMPLES))
+
+
+def _stats(case: Case, tr: Trajectory, event_tol: float, result: Any = None) -> _Stats:
+    return _Stats(*on_own_grid(result, case, tr, event_tol))
+
+
+def _on_pair_grid(result: Any, tr: Trajectory, grid: np.ndarray) -> Trajectory | None:
+    """`tr` as a pair's metrics resampled it, if they did so on `grid`."""
+    for pair in getattr(result, "pairs", []):
+        if pair.on_grid is None:
+            continue
+        for src, on in zip((pair.reference, pair.trajectory), pair.on_grid):
+            if src is tr and on.t.size == grid.size and np.array_equal(on.t, grid):
+                return on
+    return None
+
+
+def _cached_signals(result: Any, case: Case, g: Trajectory) -> metrics.Signals | None:
+    """The signals `compare_pair` computed for exactly these samples on `case` (its cache), if any."""
+    physical = tuple(sorted(case.physical().items()))
+    for key, (R, sr) in getattr(result, "signal_cache", {}).items():
+        if R is g and key[-1] == physical:
+            return sr
+    return None
 
 
 def _event_tol(case: Case) -> float:
@@ -139,7 +174,7 @@ def check_claims(result: Any) -> list[Claim]:
     runs: Mapping[str, Trajectory] = result.paper_models
     plot_range = 2 * abs(case.q2_initial) * DEG
     w0 = metrics.pendulum_frequency(case)
-    ctx = _Context(result, case, ev, {name: _stats(case, tr, ev) for name, tr in runs.items()}, plot_range,
+    ctx = _Context(result, case, ev, {name: _stats(case, tr, ev, result) for name, tr in runs.items()}, plot_range,
                    VISIBLE_SHARE * plot_range, w0, math.pi / w0)
     return [_q1_high_frequency(ctx), *_sticking_and_brief(ctx), _q2_dissipative(ctx), _dahl_same(ctx),
             _friction_circle_damped(ctx), _viscous_reproduces(ctx), _gross_motion_equal(ctx), _rolling_grows(ctx)]

@@ -105,16 +105,18 @@ def assemble(prep: Prepared, outcomes: Mapping[str, Outcome], started: datetime,
     result = ComparisonResult(comp, case, prep.tolerance_overrides, plan.pairs,
                               {k: outcomes[k] for k in plan.jobs if k.startswith("ref:")},
                               _paper_models(comp, case, outcomes), _work_precision(comp, plan, outcomes),
-                              _clearance(plan, outcomes), timing)
+                              _clearance(plan, outcomes), timing, signal_cache={} if cache is None else cache)
     if figures:
         from .figures import start_figures
 
         result.pending_figures = start_figures(result, jobs=jobs)
+    t_claims = time.perf_counter()
     if comp.claims:
         from .claims import check_claims
 
         result.claims = check_claims(result)
     result.regime = regime_facts(result)
+    result.timing["claims_wall_time_s"] = time.perf_counter() - t_claims
     result.sensitivity = load_studies([p.model for p in plan.pairs if p.kind == "engine"])
     result.timing["total_wall_time_s"] = result.timing["comparison_wall_time_s"] = time.perf_counter() - wall0
     result.assembled_at = time.perf_counter()
@@ -166,14 +168,19 @@ def _measure(pair: PairResult, ref: Trajectory, tr: Trajectory, overrides: dict[
 def _work_precision(comp: Comparison, plan: Plan, outcomes: Mapping[str, Outcome]) -> list[WorkPrecisionPoint]:
     """Each work-precision run's swing-end and q2 errors against the first seconds of its aligned reference."""
     wp: list[WorkPrecisionPoint] = []
+    windows: dict[str, Trajectory] = {}  # each reference's first seconds, cut once: compare_pair's cache holds
+    cache: dict = {}  # it on the common grid with its signals for every step size of every engine against it
     for name, f, settings, key, aligned in plan.work_precision:
         o, ref_o = outcomes[key], outcomes[plan.pair_references[name]]
         amp = rms = None
         status, message = o.status, o.message
         if o.ok and ref_o.ok:
             try:
-                ref = ref_o.trajectory.window(0.0, comp.work_precision.t_end)
-                ms, _ = metrics.compare_pair(aligned, ref, o.trajectory, kind="engine")
+                ref_key = plan.pair_references[name]
+                if ref_key not in windows:
+                    windows[ref_key] = ref_o.trajectory.window(0.0, comp.work_precision.t_end)
+                ref = windows[ref_key]
+                ms, _ = metrics.compare_pair(aligned, ref, o.trajectory, kind="engine", cache=cache)
                 amp = next(m.value for m in ms if m.name == "swing_amplitude_error")
                 rms = next(m.value for m in ms if m.name == "q2_rms_error")
             except Exception as exc:

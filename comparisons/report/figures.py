@@ -16,13 +16,13 @@ import multiprocessing as mp
 import os
 import re
 import time
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from analytic.trajectory import CHANNELS, Trajectory
+from analytic.trajectory import Trajectory
 
 from .. import metrics
 from ..run.runner import Job, fork_job
@@ -59,22 +59,23 @@ plt = _Pyplot()
 def warm() -> None:
     """Import matplotlib and draw one small figure with text (fonts loaded, caches filled), so that the
     children forked to draw the report's figures start from there; the runner's idle parent does it."""
-    fig, ax = plt.subplots(figsize=(2, 1.5))
+    with plotting.matplotlib.rc_context({"figure.dpi": DPI}):
+        fig, ax = plt.subplots(figsize=(2, 1.5))
     ax.plot([0.0, 1.0], [0.0, 1.0], label="warm-up")
     ax.set_title("warm-up")
     ax.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(io.BytesIO(), dpi=DPI, format="png")
+    _png(fig, DPI)
     plt.close(fig)
 
 
-def _decimate(tr: Trajectory, n: int = 20000) -> Trajectory:
-    """At most ~n samples for plotting (every k-th; the figures' resolution is far coarser)."""
-    k = max(1, len(tr) // n)
-    if k == 1:
-        return tr
-    idx = np.arange(0, len(tr), k)
-    return replace(tr, t=tr.t[idx], phase=tr.phase[idx], **{c: getattr(tr, c)[idx] for c in CHANNELS})
+def _line(t: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """A line's samples thinned to the figure's pixel columns (`comparisons.plotting.envelope`: each column's
+    first, lowest, highest and last sample; non-finite signals every k-th sample, at most ~20 000)."""
+    if not np.all(np.isfinite(y)):
+        k = max(1, y.size // 20000)
+        return t[::k], y[::k]
+    return plotting.envelope(t, y)
 
 
 def _plot_band(ax, t: np.ndarray, y: np.ndarray, n: int = 4000, **style) -> None:
@@ -102,13 +103,13 @@ def _on_common(pair: PairResult) -> tuple[Trajectory, Trajectory]:
 
 
 def figure_paper_2(result: ComparisonResult):
-    return plotting.paper_figure_2(_decimate(result.reference, 200000)) if result.reference is not None else None
+    return plotting.paper_figure_2(result.reference) if result.reference is not None else None
 
 
 def figure_paper_3(result: ComparisonResult):
     trajs = list(result.paper_models.values())
     extra = [p.trajectory for p in result.ok_pairs("model") if p.model not in result.paper_models]
-    trajs = [_decimate(t) for t in trajs + extra]
+    trajs = trajs + extra  # each line thinned to the pixel columns (`plotting.envelope`)
     return plotting.paper_figure_3(trajs) if trajs else None
 
 
@@ -118,15 +119,13 @@ def figure_engines(result: ComparisonResult):
     if not pairs or result.reference is None:
         return None
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(10, 6.4), sharex=True, gridspec_kw={"height_ratios": [1.3, 1]})
-    ref = _decimate(result.reference)
-    a1.plot(ref.t, np.degrees(ref.q2), color="k", lw=1.6, label=f"{ref.source} (reference)")
+    ref = result.reference
+    a1.plot(*_line(ref.t, np.degrees(ref.q2)), color="k", lw=1.6, label=f"{ref.source} (reference)")
     for i, p in enumerate(pairs):
-        tr = _decimate(p.trajectory)
-        a1.plot(tr.t, np.degrees(tr.q2), lw=0.8, ls=(0, (4, 2)), color=f"C{i}", label=p.model)
+        tr = p.trajectory
+        a1.plot(*_line(tr.t, np.degrees(tr.q2)), lw=0.8, ls=(0, (4, 2)), color=f"C{i}", label=p.model)
         r, x = _on_common(p)
-        err = np.degrees(x.q2 - r.q2)
-        k = max(1, err.size // 20000)
-        a2.plot(x.t[::k], err[::k], lw=0.8, color=f"C{i}", label=p.model + (" (aligned ref.)" if p.case_changes else ""))
+        a2.plot(*_line(x.t, np.degrees(x.q2 - r.q2)), lw=0.8, color=f"C{i}", label=p.model + (" (aligned ref.)" if p.case_changes else ""))
     tol = next((p.metric("q2_max_error").tolerance for p in pairs if p.metric("q2_max_error")), None)
     if tol:
         a2.axhspan(-tol, tol, color="0.85", zorder=0, label=f"q2_max_error tolerance ±{tol:.2g} deg")
@@ -148,15 +147,12 @@ def figure_pair(pair: PairResult):
     has_q1 = bool(np.all(np.isfinite(x.q1)))
     n = 3 if has_q1 else 2
     fig, axes = plt.subplots(n, 1, figsize=(10, 2.3 * n + 0.6), sharex=True)
-    rd, xd = _decimate(r), _decimate(x)
     ref_label = f"{r.source} (aligned reference)" if pair.case_changes else f"{r.source} (reference)"
-    axes[0].plot(rd.t, np.degrees(rd.q2), "k", lw=1.4, label=ref_label)
-    axes[0].plot(xd.t, np.degrees(xd.q2), "C1", lw=0.8, ls="--", label=pair.model)
+    axes[0].plot(*_line(r.t, np.degrees(r.q2)), "k", lw=1.4, label=ref_label)
+    axes[0].plot(*_line(x.t, np.degrees(x.q2)), "C1", lw=0.8, ls="--", label=pair.model)
     axes[0].set_ylabel("q2 (deg)")
     axes[0].legend(loc="upper right", fontsize=8)
-    err = np.degrees(x.q2 - r.q2)
-    k = max(1, err.size // 20000)
-    axes[1].plot(x.t[::k], err[::k], "C3", lw=0.8)
+    axes[1].plot(*_line(x.t, np.degrees(x.q2 - r.q2)), "C3", lw=0.8)
     m = pair.metric("q2_max_error")
     if m is not None and m.tolerance:
         axes[1].axhspan(-m.tolerance, m.tolerance, color="0.88", zorder=0, label=f"tolerance ±{m.tolerance:.2g} deg")
@@ -180,9 +176,9 @@ def zoom_window(result: ComparisonResult) -> tuple[float, float] | None:
     ref = result.reference
     if ref is None:
         return None
-    grid = metrics.common_grid([ref])
-    (g,) = metrics.on_grid([ref], grid)
-    sig = metrics.signals(result.case, g, 0.0)
+    from .claims import on_own_grid
+
+    g, sig = on_own_grid(result, result.case, ref)
     if len(sig.ends) < 2:
         return None
     te = float(sig.ends.t[min(2, len(sig.ends) - 1)])
@@ -211,14 +207,16 @@ def figure_swing_zoom(result: ComparisonResult):
         styles.append(dict(color=f"C{i}", lw=0.9, ls="--"))
     fig, axes = plt.subplots(3, 1, figsize=(10, 7.6), sharex=True,
                              gridspec_kw={"height_ratios": [1.2, 1.2, 0.15 * len(trajs) + 0.3]})
+    phase_colours = {"sliding": "#c6dbef", "rolling": plotting.PHASE_COLOURS["rolling"],
+                     "transition": plotting.PHASE_COLOURS["transition"]}
     for i, (tr, label, style) in enumerate(zip(trajs, labels, styles)):
         w = tr.window(*win)
         axes[0].plot(w.t, np.degrees(w.q1), label=label, **style)
         axes[1].plot(w.t, 1e3 * w.slip, **style)
-        for phase, t0, t1 in w.phase_intervals():
-            axes[2].broken_barh([(t0, t1 - t0)], (len(trajs) - 1 - i - 0.4, 0.8),
-                                color={"sliding": "#c6dbef", "rolling": plotting.PHASE_COLOURS["rolling"],
-                                       "transition": plotting.PHASE_COLOURS["transition"]}[phase])
+        strip = w.phase_intervals()  # one collection of bars per trajectory (not one per phase: each autoscales)
+        if strip:
+            axes[2].broken_barh([(t0, t1 - t0) for _, t0, t1 in strip], (len(trajs) - 1 - i - 0.4, 0.8),
+                                color=[phase_colours[phase] for phase, _, _ in strip])
     for a in axes[:2]:
         plotting.shade_phases(a, result.reference.window(*win))
         a.grid(alpha=0.3)
@@ -290,16 +288,15 @@ def figure_energy(result: ComparisonResult):
     if not pairs or result.reference is None:
         return None
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(10, 6.0), sharex=True)
-    ref = _decimate(result.reference)
-    a1.plot(ref.t, metrics.dissipated_energy(result.case, ref), "k", lw=1.6, label=f"{ref.source} (reference)")
+    ref = result.reference
+    a1.plot(*_line(ref.t, metrics.dissipated_energy(result.case, ref)), "k", lw=1.6, label=f"{ref.source} (reference)")
     for i, p in enumerate(pairs):
-        tr = _decimate(p.trajectory)
-        a1.plot(tr.t, metrics.dissipated_energy(p.aligned_case, tr), lw=0.9, color=f"C{i}", label=p.model)
+        tr = p.trajectory
+        a1.plot(*_line(tr.t, metrics.dissipated_energy(p.aligned_case, tr)), lw=0.9, color=f"C{i}", label=p.model)
         if p.kind == "engine":
             r, x = _on_common(p)
             d = metrics.dissipated_energy(p.aligned_case, x) - metrics.dissipated_energy(p.aligned_case, r)
-            k = max(1, d.size // 20000)
-            a2.plot(x.t[::k], d[::k], lw=0.9, color=f"C{i}", label=p.model)
+            a2.plot(*_line(x.t, d), lw=0.9, color=f"C{i}", label=p.model)
     return _finish_with_error_panel(fig, a1, a2, result, "energy_dissipated_error", "{tol:.2g} J",
                                     "E(0) - E(t) (J)", "Mechanical energy dissipated", "engine - aligned ref (J)")
 
@@ -381,33 +378,60 @@ def _specs(result: ComparisonResult) -> list[tuple]:
     return specs
 
 
+#: zlib level of the PNGs: 3 encodes in half the time of 6 (PIL's default); without the (opaque) alpha
+#: channel the files are still smaller than RGBA at 6.
+PNG_COMPRESS_LEVEL = 3
+
+
 def _render(result: ComparisonResult, spec: tuple, dpi: int) -> tuple[str, bytes]:
-    """('', the PNG's bytes) when drawn, ('none', b'') when there is nothing to draw, else (the error, b'')."""
+    """('', the PNG's bytes) when drawn, ('none', b'') when there is nothing to draw, else (the error, b'').
+
+    The figure is made at `dpi` (not matplotlib's 100, then redrawn at `dpi` by savefig): its layout
+    (`tight_layout`) and its drawing measure the same texts at one resolution, from one cache."""
     try:
-        fig = spec[2](result)
+        with plotting.matplotlib.rc_context({"figure.dpi": dpi}):
+            fig = spec[2](result)
     except Exception as exc:  # a figure that cannot be drawn is noted, not fatal
         return f"{type(exc).__name__}: {exc}", b""
     if fig is None:
         return "none", b""
-    buf = io.BytesIO()
     try:
-        fig.savefig(buf, dpi=dpi, format="png")
+        return "", _png(fig, dpi)
     except Exception as exc:
         return f"{type(exc).__name__}: {exc}", b""
     finally:
         plt.close(fig)
-    return "", buf.getvalue()
+
+
+def _png(fig, dpi: int) -> bytes:
+    """The figure drawn once by Agg at `dpi` and encoded as PNG (what ``savefig(format="png")`` writes, with
+    its Software and dpi tags), RGB when every pixel is opaque."""
+    from PIL import Image, PngImagePlugin
+
+    fig.set_dpi(dpi)
+    fig.canvas.draw()
+    rgba = np.asarray(fig.canvas.buffer_rgba())
+    image = Image.fromarray(rgba[..., :3].copy() if np.all(rgba[..., 3] == 255) else rgba)
+    info = PngImagePlugin.PngInfo()
+    info.add_text("Software", f"Matplotlib version{plotting.matplotlib.__version__}, https://matplotlib.org/")
+    buf = io.BytesIO()
+    image.save(buf, format="png", pnginfo=info, dpi=(dpi, dpi), compress_level=PNG_COMPRESS_LEVEL)
+    return buf.getvalue()
 
 
 def _draw_share(result: ComparisonResult, specs: list[tuple], order: list[int], dpi: int, counter,
                 lock) -> dict[int, tuple[str, bytes]]:
-    """A child's share: the next figure of `order` not yet taken (the shared counter), until none is left."""
-    out = {}
+    """A child's share: the next figure of `order` not yet taken (the shared counter), until none is left;
+    under the key ``"cpu_s"`` the child's CPU time (user + system) for them."""
+    out: dict = {}
+    start = os.times()
     while True:
         with lock:
             k = counter.value
             counter.value = k + 1
         if k >= len(order):
+            end = os.times()
+            out["cpu_s"] = end.user - start.user + end.system - start.system
             return out
         out[order[k]] = _render(result, specs[order[k]], dpi)
 
@@ -421,6 +445,7 @@ class PendingFigures:
     specs: list[tuple]
     children: list = field(default_factory=list)
     started: float = field(default_factory=time.perf_counter)
+    cpu: list = field(default_factory=list)  # CPU seconds: each child's for its figures, then this process's
 
     def cancel(self) -> None:
         for child in self.children:
@@ -430,17 +455,23 @@ class PendingFigures:
     def collect(self) -> list[tuple[str, bytes]]:
         """(status, PNG bytes) per spec: the figures left to this process (those of `AFTER_CLAIMS`, all of
         them without children) drawn first, then the children's; one a child could not return is drawn here."""
+        start = time.process_time()
         drawn = {i: _render(self.result, spec, self.dpi) for i, spec in enumerate(self.specs)
                  if not self.children or spec[0] in AFTER_CLAIMS}
+        here = time.process_time() - start
         for child in self.children:
             try:
                 value = child.wait()
             finally:
                 child.kill()
             if isinstance(value, dict):
+                self.cpu.append(value.pop("cpu_s", None))
                 drawn.update(value)
         self.children = []
-        return [drawn[i] if i in drawn else _render(self.result, spec, self.dpi) for i, spec in enumerate(self.specs)]
+        start = time.process_time()
+        out = [drawn[i] if i in drawn else _render(self.result, spec, self.dpi) for i, spec in enumerate(self.specs)]
+        self.cpu.append(here + time.process_time() - start)
+        return out
 
 
 def start_figures(result: ComparisonResult, jobs: int = 2, dpi: int = DPI) -> PendingFigures:
@@ -453,7 +484,11 @@ def start_figures(result: ComparisonResult, jobs: int = 2, dpi: int = DPI) -> Pe
     warm()  # once here: every child inherits the loaded fonts and caches
     ctx = mp.get_context("fork")
     counter, lock = ctx.RawValue("i", 0), ctx.Lock()
-    order = [i for i, spec in enumerate(specs) if spec[0] not in AFTER_CLAIMS]
+    # the costliest first (about 0.4, 0.3 and 0.15 CPU-s), so that the children finish together
+    heavy = {"swing_end_zoom.png": 0, "energy.png": 0, HEADLINE: 1, "amplitudes.png": 1, "work_precision.png": 1}
+    engines = {f"pair_{_slug(p.model)}.png" for p in result.ok_pairs("engine")}
+    order = sorted((i for i, spec in enumerate(specs) if spec[0] not in AFTER_CLAIMS),
+                   key=lambda i: heavy.get(specs[i][0], 1 if specs[i][0] in engines else 2))
     for k in range(min(jobs, len(order))):
         pending.children.append(fork_job(Job(f"figures-{k}", _draw_share, (result, specs, order, dpi, counter, lock),
                                              label="figures")))
@@ -473,6 +508,8 @@ def write_figures(result: ComparisonResult, figdir: Path, jobs: int = 2, dpi: in
         pending = start_figures(result, jobs=jobs, dpi=dpi)
     specs = pending.specs
     drawn = pending.collect()
+    # volatile.timing: the CPU seconds spent drawing, per child and (last) in this process
+    result.timing["figures_cpu_s"] = [None if c is None else round(c, 3) for c in pending.cpu]
     status = []
     for (name, *_), (st, png) in zip(specs, drawn):
         if st == "":

@@ -83,9 +83,11 @@ class ComparisonResult:
     sensitivity: dict[str, Any] = field(default_factory=dict)  # `sensitivity.Study` per engine with a committed study
     pending_figures: Any = field(default=None, repr=False, compare=False)  # `figures.PendingFigures`, drawing
     assembled_at: float | None = field(default=None, repr=False, compare=False)  # perf_counter() when assembled
+    #: `metrics.compare_pair`'s cache of the references on their pairs' grids (`(R, Signals)`), for the claims
+    signal_cache: dict = field(default_factory=dict, repr=False, compare=False)
 
     def __getstate__(self) -> dict[str, Any]:
-        return {**self.__dict__, "pending_figures": None}  # its children's handles stay in this process
+        return {**self.__dict__, "pending_figures": None, "signal_cache": {}}  # its children's handles stay in this process
 
     @property
     def reference(self) -> Trajectory | None:

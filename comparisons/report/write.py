@@ -3,6 +3,7 @@ snippet), each file replaced atomically."""
 
 from __future__ import annotations
 
+import os
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -52,6 +53,9 @@ def write_report(result: ComparisonResult, outdir: str | Path, snippet: str | Pa
         timing["process_wall_time_s"] = age
         timing["overhead_s"] = None if age is None else age - per_worker
         timing["overhead_inside_s"] = timing["total_wall_time_s"] - per_worker
+    cpu = os.times()  # this process's CPU so far, and its finished children's (the runs' workers, the figures')
+    timing["process_cpu_s"] = {"parent": round(cpu.user + cpu.system, 3),
+                               "children": round(cpu.children_user + cpu.children_system, 3)}
     doc = metrics_document(result, figures)
     atomic_write(outdir / "metrics.json", dumps(doc))
     atomic_write(outdir / "report.md", report_markdown(result, figures))

@@ -7,7 +7,8 @@ kernels are in their on-disk cache):
 
 * ``bearing-crosscheck report --models LIST -o TMP`` (default: the paper's models and engines of the issue):
   the process's wall time, and from ``TMP/metrics.json`` (``volatile.timing``) the comparison's own total,
-  the runs' phase, the figures' phase (from their start, beside the claims), the sum of the ``simulate()``
+  the runs' phase, the figures' phase (from their start, beside the claims) and their CPU seconds per process,
+  the parent's and its children's CPU seconds, the sum of the ``simulate()``
   calls' wall times (each timed in its worker around that call alone) and the **overhead** = process wall
   time - that sum / jobs (target <= 2 s), as the report wrote it (``overhead_s``, up to writing
   metrics.json) and as measured here from outside (the whole process);
@@ -53,7 +54,9 @@ def one_report(models: str) -> dict:
     return {"process_wall_s": wall, "load_before": load, "load_after": os.getloadavg()[0],
             "inside_total_s": t["total_wall_time_s"], "runs_phase_s": t["simulation_wall_time_s"],
             "figures_phase_s": t["figures_wall_time_s"], "simulate_sum_s": sims, "jobs": t["jobs"],
-            "overhead_written_s": t.get("overhead_s"), "overhead_s": wall - sims / t["jobs"]}
+            "overhead_written_s": t.get("overhead_s"), "overhead_s": wall - sims / t["jobs"],
+            "figures_cpu_s": t.get("figures_cpu_s"), "process_cpu_s": t.get("process_cpu_s"),
+            "claims_s": t.get("claims_wall_time_s")}
 
 
 def one_check(engines: str) -> dict:
@@ -76,6 +79,12 @@ def show(name: str, runs: list[dict], target: float) -> None:
           f"{best['jobs']} workers; overhead {best['overhead_s']:.2f} s (target <= 2 s; as written by the command "
           f"{best['overhead_written_s']:.2f} s); load {best['load_before']:.2f} -> {best['load_after']:.2f}")
     print("  overhead of every run (s): " + ", ".join(f"{r['overhead_s']:.2f}" for r in runs))
+    if best.get("process_cpu_s"):
+        cpu = best["process_cpu_s"]
+        figs = best.get("figures_cpu_s") or []
+        print(f"  CPU: parent {cpu['parent']:.2f} s, its finished children {cpu['children']:.2f} s (figures "
+              + " + ".join(f"{c:.2f}" for c in figs if c is not None) + " s, the last in the parent); claims and "
+              f"regime {best['claims_s']:.2f} s")
 
 
 def main() -> None:
