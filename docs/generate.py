@@ -372,7 +372,7 @@ def _mirror_reports(out: Path) -> list[Path]:
     all of it (HTML, JSON, figures) under ``extra/reports/<folder>/``, which Sphinx copies to the site's
     root as ``reports/<folder>/``.  ``reports/*.md`` (the engine matrices) become pages under
     ``reports/``; ``reports/README_SNIPPET.md`` (the README's discrepancy table) a fragment that
-    the getting-started page includes."""
+    the getting-started page includes (``reports/SUITE_SNIPPET.md`` is left out: the suite page has suite.md)."""
     written, keep = [], set()
     for folder, main in REPORTS.items():
         src = ROOT / "reports" / folder
@@ -392,6 +392,8 @@ def _mirror_reports(out: Path) -> list[Path]:
             keep.add(out / "extra" / "reports" / folder / rel)
             written += _copy(path, out / "extra" / "reports" / folder / rel)
     for path in sorted((ROOT / "reports").glob("*.md")):
+        if path.name == "SUITE_SNIPPET.md":  # the README's copy of suite.md's matrices: the suite page shows suite.md
+            continue
         if path.name == "README_SNIPPET.md":
             target = out / "fragments" / "snippet.md"
             written += _write(target, _page_markdown(path, "getting-started", base="_generated/", links_from=ROOT))
