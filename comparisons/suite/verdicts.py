@@ -63,8 +63,13 @@ class AlignmentCost:
     @property
     def verdict(self) -> str:
         if not self.changes:
-            return "none"
-        return f"{len(self.failed_metrics)} differ" if self.failed_metrics else "within tolerance"
+            return "not aligned"
+        return f"{len(self.failed_metrics)} metrics beyond tolerance" if self.failed_metrics else "within tolerance"
+
+    @property
+    def costs(self) -> bool:
+        """The aligned case differs from the case itself beyond a tolerance: a pass on it does not carry over."""
+        return bool(self.changes and self.failed_metrics)
 
     def to_dict(self) -> dict[str, Any]:
         return {"model": self.model, "verdict": self.verdict, "changes": {k: list(v) for k, v in self.changes.items()},
@@ -126,8 +131,8 @@ def regime_words(result: ComparisonResult, pair: PairResult) -> str:
         ref_stop = metrics.first_stop(ref.t, ref.q2dot)
         ref_text = "the reference does not stop either" if ref_stop is None else f"the reference stops at {ref_stop:.4g} s"
         if stop is None:
-            return f"does not stop within {tr.t[-1]:g} s ({ref_text}; the closed form m g r sin(phi)/J at {closed:.4g} s)"
-        return (f"stops at {stop:.4g} s: {1e3 * (stop - closed):+.3g} ms from the closed form m g r sin(phi)/J "
+            return f"does not stop within {tr.t[-1]:g} s ({ref_text}; the closed form w0 J / (m g r sin phi) at {closed:.4g} s)"
+        return (f"stops at {stop:.4g} s: {1e3 * (stop - closed):+.3g} ms from the closed form w0 J / (m g r sin phi) "
                 f"({closed:.4g} s)" + ("" if ref_stop is None else f", {1e3 * (stop - ref_stop):+.3g} ms from the reference"))
     ref_rest = metrics.rest_state(case, ref)
     if ref_rest["at_rest"] and ref_rest["rest_time_s"] <= ref.t[0] + metrics.rolling_period(case):

@@ -36,11 +36,24 @@ def exit_code(result: SuiteResult) -> int:
     return 0 if passed(result) else 1
 
 
-def _cell_text(cell: Cell | None) -> str:
+#: The mark of a verdict reached on an aligned case that differs from the case itself beyond a tolerance.
+SIMPLIFIED = "\u2020"
+SIMPLIFIED_NOTE = (f"{SIMPLIFIED}: against the reference on the engine's aligned case (e.g. mu_s = mu_k), which differs "
+                   "from the case itself beyond a tolerance (second matrix): the verdict does not carry over to the "
+                   "case as it is.")
+
+
+def _verdict_text(result: SuiteResult, name: str, cell: Cell) -> str:
+    """The cell's verdict, marked where its aligned case costs metrics (`SIMPLIFIED`)."""
+    cost = next((a for a in result.costs[name] if a.model == cell.model), None)
+    return cell.verdict + (SIMPLIFIED if cost is not None and cost.costs else "")
+
+
+def _cell_text(result: SuiteResult, name: str, cell: Cell | None) -> str:
     if cell is None:
         return ""
     n = cell.numbers
-    parts = [cell.verdict]
+    parts = [_verdict_text(result, name, cell)]
     if "stop_minus_reference_s" in n:
         ref, closed = n.get("stop_minus_reference_s"), n.get("stop_minus_closed_form_s")
         parts.append("stop " + ("never" if ref is None else f"{1e3 * ref:+.3g} ms vs ref, {1e3 * closed:+.3g} ms vs closed form"))
@@ -67,7 +80,7 @@ def verdict_matrix(result: SuiteResult, link: str = "{case}/report.md") -> tuple
         row = [model]
         for name in names:
             cell = next((c for c in grid[name] if c.model == model), None)
-            text = _cell_text(cell)
+            text = _cell_text(result, name, cell)
             row.append(f"[{text}]({link.format(case=name)})" if text else "")
         rows.append(row)
     return ["model \\ case", *names], rows
@@ -133,10 +146,12 @@ def suite_markdown(result: SuiteResult, link: str = "{case}/report.md") -> str:
            f"{t['total_wall_time_s']:.0f} s on {t['workers']} workers.  Each cell: the verdict (pass, or how many metrics "
            "failed), the swing-end amplitude error (a spin-down: its stop against the reference and the closed form), "
            "the creep where the reference sticks, the share of steps without contact, the wall time; it links to the "
-           "case's report.", "", "## Can I trust it here?", "", md_table(h, rows), "",
+           "case's report.", "", "## Can I trust it here?", "", md_table(h, rows), "", SIMPLIFIED_NOTE, "",
            "## What each engine's alignment costs", "",
            "The reference on the engine's aligned case (the simplifications it imposes, e.g. mu_s = mu_k) against the "
-           "reference on the case itself: none where the engine represents the case as it is.", "", md_table(ah, arows), ""]
+           "reference on the case itself: not aligned where the engine represents the case as it is (a stiction "
+           "variant); the rows of the one-coefficient engines repeat, since the cost depends on the case only.", "",
+           md_table(ah, arows), ""]
     notes = _notes(result)
     if notes:
         out += ["## Regime notes", "", *[f"* {n}" for n in notes], ""]
@@ -167,9 +182,9 @@ def suite_html(result: SuiteResult) -> str:
                 row.append("<td></td>")
                 continue
             klass = {True: "pass", False: "fail", None: "info"}[c.passed]
-            row.append(f'<td class="{klass}"><a href="{html.escape(name)}/index.html">{html.escape(_cell_text(c))}</a></td>')
+            row.append(f'<td class="{klass}"><a href="{html.escape(name)}/index.html">{html.escape(_cell_text(result, name, c))}</a></td>')
         parts.append("<tr>" + "".join(row) + "</tr>")
-    parts.append("</tbody></table>")
+    parts.append(f"</tbody></table><p>{html.escape(SIMPLIFIED_NOTE)}</p>")
     ah, arows = alignment_matrix(result)
     parts.append('<h2 id="alignment">What each engine\'s alignment costs</h2><table><thead><tr>'
                  + "".join(f"<th>{html.escape(h)}</th>" for h in ah) + "</tr></thead><tbody>")
@@ -186,7 +201,8 @@ def suite_html(result: SuiteResult) -> str:
 def summary_matrix(result: SuiteResult) -> str:
     """The verdicts as a text matrix for the terminal."""
     names, grid, _ = _tables(result)
-    rows = [["", *names]] + [[m, *[next((c.verdict for c in grid[n] if c.model == m), "") for n in names]] for m in _models(grid)]
+    rows = [["", *names]] + [[m, *[next((_verdict_text(result, n, c) for c in grid[n] if c.model == m), "") for n in names]]
+                             for m in _models(grid)]
     widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
     lines = ["  ".join(c.ljust(w) for c, w in zip(r, widths)).rstrip() for r in rows]
     return "\n".join(lines + ["", f"suite: {'every engine passes every regime' if passed(result, grid) else 'some engines fail'} "
@@ -197,13 +213,13 @@ def readme_snippet(result: SuiteResult, rel: str) -> str:
     """The README's two matrices, compact: one verdict per cell (linked to the case's report under `rel`),
     and what each engine's alignment costs."""
     names, grid, _ = _tables(result)
-    rows = [[m, *[next((f"[{c.verdict}]({rel}/{n}/report.md)" for c in grid[n] if c.model == m), "") for n in names]]
-            for m in _models(grid)]
+    rows = [[m, *[next((f"[{_verdict_text(result, n, c)}]({rel}/{n}/report.md)" for c in grid[n] if c.model == m), "")
+                  for n in names]] for m in _models(grid)]
     ah, arows = alignment_matrix(result)
     return "\n".join(["<!-- generated by `bearing-crosscheck suite`; do not edit by hand -->",
                       f"Can I trust it here? Each engine against the exact reference on its aligned case (the numbers "
                       f"behind each verdict: [suite.md]({rel}/suite.md), [suite.json]({rel}/suite.json)):", "",
-                      md_table(["model \\ case", *names], rows), "",
+                      md_table(["model \\ case", *names], rows), "", SIMPLIFIED_NOTE, "",
                       "What each engine's alignment costs (the reference on its aligned case against the reference on "
                       "the case itself):", "", md_table(ah, arows), ""])
 

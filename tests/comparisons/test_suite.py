@@ -111,7 +111,7 @@ def test_static_hold_says_that_a_one_coefficient_engine_cannot_hold_the_load(sma
     assert cell["words"].startswith("cannot hold the load") and "mu = 0.13 (one friction coefficient)" in cell["words"]
     case = next(c for c in doc["cases"] if c["name"] == "static-hold")
     cost = next(a for a in case["alignment"] if a["model"] == "fake-one-coefficient")
-    assert cost["changes"] == {"mu_static": [0.15, 0.13]} and cost["verdict"].endswith("differ")
+    assert cost["changes"] == {"mu_static": [0.15, 0.13]} and cost["verdict"].endswith("metrics beyond tolerance")
     assert "does not hold the load" in cost["words"]
     assert "holds the load from the release" in (out / "static-hold" / "report.md").read_text()
     assert "cannot hold the load" in (out / "suite.md").read_text()
