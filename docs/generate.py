@@ -26,11 +26,8 @@ Run by hand: ``python docs/generate.py`` (writes docs/_generated/ and prints wha
 
 from __future__ import annotations
 
-import contextlib
 import importlib.metadata
 import inspect
-import io
-import math
 import os
 import re
 import shutil
@@ -226,7 +223,7 @@ def _engine_section(name: str, ep: importlib.metadata.EntryPoint, case, document
         row = [f"`{key}`", f"`{_number(value)}`", unit, zero.get(key, "" if not numeric else "not allowed (> 0)")]
         row += [f"`{_number(presets[p][key])}`" if key in presets[p] else "" for p in others]
         rows.append(row)
-    out += [f"Settings on the paper case (`resolve_settings`: the defaults, the default preset, the derived defaults), in "
+    out += ["Settings on the paper case (`resolve_settings`: the defaults, the default preset, the derived defaults), in "
             "SI.  Give one in a case file's `[engines." + name + "]` table or with `--set " + name + ".<setting>=<value>`, "
             "a number in the SI unit or a quantity in any unit of its dimension (`\"0.05 ms\"`).  Why each default is "
             "what it is: the adapter's own account, below the table.", "",
@@ -322,7 +319,7 @@ def channels_page() -> str:
     from analytic.trajectory import CHANNELS, PHASES, UNITS
 
     return (HEADER.format(what="analytic.trajectory.CHANNELS, UNITS and PHASES")
-            + _table(["attribute", "SI unit"], [[f"`t`", f"`{UNITS['t']}`"]] + [[f"`{c}`", f"`{UNITS[c]}`"] for c in CHANNELS])
+            + _table(["attribute", "SI unit"], [["`t`", f"`{UNITS['t']}`"]] + [[f"`{c}`", f"`{UNITS[c]}`"] for c in CHANNELS])
             + "\n`phase` (one per sample): " + ", ".join(f'`"{p}"`' for p in PHASES) + ".\n")
 
 

@@ -437,7 +437,7 @@ for label, (tr, against) in runs.items():
         first = windows[label][k][0] if k.any() else math.nan
         decay[label].append((float(first), float(-1 / slope) if slope < 0 else math.inf))
 
-say(f"The reference's chatter RMS per half swing (mu_s = mu_k): "
+say("The reference's chatter RMS per half swing (mu_s = mu_k): "
     + ", ".join(f"{x:.2f}" for x in per_half[REF_LABEL['one mu']]) + " deg; with the paper's mu_s: "
     + ", ".join(f"{x:.2f}" for x in per_half[REF_LABEL['paper']]) + " deg.  The engines', as a share of their reference's:")
 lines = ["| engine | per half swing (% of the reference's) | first window after each break-away (%) | decay time over the half swing (s) |",

@@ -159,7 +159,7 @@ def _add_engine_matrix(sub) -> None:
                                    "child process that imports the layer's package, and tabulates the drift between "
                                    "consecutive versions (Markdown).  Exit 0: no drift; 1: drift or a version that does not "
                                    "install or run (in the table); 2: bad input or a child that imported the wrong version.")
-    p.add_argument("--engine", required=True, metavar="PACKAGE", help="the engine package: pymunk or exudyn")
+    p.add_argument("--engine", required=True, metavar="PACKAGE", help="the engine package whose versions vary: pymunk, exudyn or mujoco")
     p.add_argument("--versions", required=True, metavar="V1,V2,...", help="versions to compare, in order")
     p.add_argument("--engines", help="comma-separated adapters (default: every adapter of the package)")
     p.add_argument("--case", default="paper", help="built-in case name or path to a case .toml (default paper)")

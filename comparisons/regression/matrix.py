@@ -106,7 +106,7 @@ def run_version(package: str, layer: Layer, plans: Sequence[EnginePlan], referen
 
 def _assert_layer_version(package: str, layer: Layer, base: Baseline) -> None:
     """The child must have run the layer's version: the adapter's ``versions()`` and the package file say so."""
-    for engine, sec in base.doc["engines"].items():
+    for sec in base.doc["engines"].values():
         pkg = sec["engine_package"]
         reported = sec["versions"].get(package, pkg.get("version"))
         where = Path(pkg.get("file", ""))
