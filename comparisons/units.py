@@ -22,6 +22,8 @@ from analytic.case import DIMENSIONS, Case
 from analytic.errors import CaseError
 import engines
 
+from . import quantities
+
 CASES_DIR = Path(__file__).parent / "cases"
 _META_KEYS = ("name", "source")
 
@@ -53,6 +55,9 @@ def to_si(key: str, value: Any, dimension: str | None, unit: str | None) -> floa
         if dimension not in (None, "") or (unit == "rad" and value != 0):
             raise CaseError(key, f"{value!r} needs a unit, e.g. \"{value} {_example_unit(unit)}\"")
         return float(value)
+    memo_unit = unit if dimension is not None else quantities.BASE_UNITS
+    if isinstance(value, str) and (known := quantities.recall(value, memo_unit)) is not None:
+        return known  # converted (and checked) the same way at an earlier run
     ureg = registry()
     if hasattr(value, "dimensionality"):  # a pint Quantity passed from Python
         quantity = value
@@ -80,6 +85,8 @@ def to_si(key: str, value: Any, dimension: str | None, unit: str | None) -> floa
         raise CaseError(key, f"{value!r} is not a single number") from None
     if not math.isfinite(magnitude):
         raise CaseError(key, f"must be finite, got {value!r}")
+    if isinstance(value, str):
+        quantities.remember(value, memo_unit, magnitude)
     return magnitude
 
 
@@ -290,10 +297,13 @@ def load_tolerances(case: str | Path = "paper", units: Mapping[str, str] | None 
             number = float(value)
         elif isinstance(value, str):
             pint_unit = {"%": "percent", "count": "dimensionless", "1": "dimensionless", "": "dimensionless"}.get(unit or "", unit)
-            try:
-                number = float(registry().Quantity(value.strip()).to(pint_unit).magnitude)
-            except Exception as exc:  # pint raises several types
-                raise CaseError(where, f"cannot read {value!r} in {unit or 'a plain number'} ({type(exc).__name__})") from None
+            number = quantities.recall(value, pint_unit)
+            if number is None:
+                try:
+                    number = float(registry().Quantity(value.strip()).to(pint_unit).magnitude)
+                except Exception as exc:  # pint raises several types
+                    raise CaseError(where, f"cannot read {value!r} in {unit or 'a plain number'} ({type(exc).__name__})") from None
+                quantities.remember(value, pint_unit, number)
         else:
             raise CaseError(where, f"expected a number or a quantity string, got {type(value).__name__}")
         if not math.isfinite(number) or number < 0:

@@ -24,11 +24,32 @@ terminal: the caller decides what happens next (a new mode, a stop).
 
 from __future__ import annotations
 
+import importlib.util
+from pathlib import Path
+
 import numpy as np
 from numba import njit
-from scipy.integrate._ivp import dop853_coefficients as _dop
 
 from . import dispatch
+
+
+def _coefficient_tables():
+    """scipy's DOP853 coefficient module (``scipy/integrate/_ivp/dop853_coefficients.py``, which imports
+    only numpy), loaded from its file: the usual import runs ``scipy.integrate``'s ``__init__`` first, about
+    0.6 s of imports (solve_ivp, quadrature, BVP, scipy.special, scipy.linalg) the reference never uses."""
+    scipy = importlib.util.find_spec("scipy")  # finds the package without importing it
+    path = Path(scipy.submodule_search_locations[0], "integrate", "_ivp", "dop853_coefficients.py") if scipy else None
+    if path is None or not path.is_file():
+        from scipy.integrate._ivp import dop853_coefficients
+
+        return dop853_coefficients
+    spec = importlib.util.spec_from_file_location("analytic.solver._dop853_coefficients", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+_dop = _coefficient_tables()
 
 N_STAGES = _dop.N_STAGES
 A = np.ascontiguousarray(_dop.A, dtype=np.float64)

@@ -9,6 +9,7 @@ May import: everything in `comparisons`; nothing imports it.
 
 from __future__ import annotations
 
+import atexit
 import os
 import sys
 from typing import Sequence
@@ -35,3 +36,18 @@ def main(argv: Sequence[str] | None = None) -> int:
     except BrokenPipeError:  # the reader went away (`| head`): stop quietly, as other command-line tools do
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 141
+
+
+def run() -> None:
+    """The console script (``bearing-crosscheck``, ``python -m comparisons.cli``): `main`, then the exit
+    handlers and a flush of stdout and stderr, then the exit itself without the interpreter's teardown of
+    every module (numba's, matplotlib's and pint's take about 0.4 s after a report); every file is closed
+    and written by then (each one atomically)."""
+    code = main()
+    atexit._run_exitfuncs()  # what a normal exit runs first: logging's flush, multiprocessing's clean-up
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (BrokenPipeError, ValueError):  # a reader gone away, a stream closed by the command
+            code = code or 141
+    os._exit(code)

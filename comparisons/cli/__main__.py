@@ -1,7 +1,5 @@
 """``python -m comparisons.cli``: the same as the ``bearing-crosscheck`` command."""
 
-import sys
+from . import run
 
-from . import main
-
-sys.exit(main())
+run()

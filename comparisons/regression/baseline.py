@@ -14,7 +14,7 @@ from analytic.case import Case
 from analytic.errors import BearingError
 from analytic.trajectory import atomic_write
 
-from .curves import CURVE_COLUMNS, CURVE_DT, Curves, canonical, read_curves, write_gz
+from .curves import CURVE_COLUMNS, CURVE_DT, Curves, canonical, read_curves_text, write_gz
 from .errors import BaselineError
 
 SCHEMA_VERSION = 1
@@ -51,6 +51,7 @@ class Baseline:
     doc: dict[str, Any]
     path: Path
     _curves: dict[str, Curves] = field(default_factory=dict)
+    _texts: dict[str, str] = field(default_factory=dict)
 
     @property
     def case_name(self) -> str:
@@ -65,16 +66,24 @@ class Baseline:
             raise BaselineError(f"{self.path}: no baseline for engine {engine!r}; it has: {', '.join(self.engines) or 'none'}")
         return self.doc["engines"][engine]
 
-    def curves(self, engine: str) -> Curves:
-        """The engine's curves, checked against the checksum the JSON holds."""
-        if engine not in self._curves:
+    def verified_text(self, engine: str) -> str:
+        """The text of the engine's curves file, checked against the checksum the JSON holds (cheap: a
+        check verifies every file this way before anything runs, and parses each one when it needs it)."""
+        if engine not in self._texts:
             sec = self.section(engine)
             path = curves_dir(self.path) / sec["curves"]["file"]
-            text, curves = read_curves(path)
+            text = read_curves_text(path)
             if sha256(text) != sec["curves"]["sha256"]:
                 raise BaselineError(f"{path}: checksum mismatch: damaged or edited by hand; re-record it with "
                                     f"`bearing-crosscheck baseline --case {self.case_name} --engines {engine}`")
-            self._curves[engine] = curves
+            self._texts[engine] = text
+        return self._texts[engine]
+
+    def curves(self, engine: str) -> Curves:
+        """The engine's curves (`verified_text`, parsed once)."""
+        if engine not in self._curves:
+            text = self.verified_text(engine)
+            self._curves[engine] = Curves.from_text(text, str(curves_dir(self.path) / self.section(engine)["curves"]["file"]))
         return self._curves[engine]
 
 

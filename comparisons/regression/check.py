@@ -73,12 +73,14 @@ def run_check(baseline_path: str | Path | None = None, case_arg: str | Path = "p
     names = resolve_engines([n for n in engines] if engines else None, base.engines)
     for name in names:
         base.section(name)
-        base.curves(name)  # a damaged CSV fails here, before anything runs
+        base.verified_text(name)  # a damaged or edited CSV fails here, before anything runs (parsed later)
     t_end = float(base.doc["t_end"])
     plans = plan_engines(names, case, float(base.doc["sample_dt"]))
     progress = progress or ProgressPrinter()
-    jobs = {p.name: simulation(p.name, p.name, p.aligned, t_end, label=p.name, weight=10.0, sample_dt=p.sample_dt)
-            for p in plans}
+    # the first round of engines, then the references (weight 1, short), then the other engines: each engine that
+    # finishes is compared while the others still run, instead of every comparison waiting for the last run
+    jobs = {p.name: simulation(p.name, p.name, p.aligned, t_end, label=p.name, weight=10.0 if i < workers else 0.5,
+                               sample_dt=p.sample_dt) for i, p in enumerate(plans)}
     checked: dict[str, EngineCheck] = {}
     done: dict[str, Any] = {}
 

@@ -85,8 +85,9 @@ class Curves:
         return Trajectory(self.t, self.q1, self.q2, nan, self.q2dot, self.normal_force, nan, self.phase, {"model": source})
 
 
-def read_curves(path: Path) -> tuple[str, Curves]:
-    """(text, curves) of a ``.csv.gz`` curves file; a missing or unreadable file is a BaselineError."""
+def read_curves_text(path: Path) -> str:
+    """The text of a ``.csv.gz`` curves file (`Curves.from_text` parses it); a missing or unreadable file is a
+    BaselineError."""
     try:
         raw = path.read_bytes()
         text = gzip.decompress(raw).decode() if path.suffix == ".gz" else raw.decode()
@@ -94,7 +95,7 @@ def read_curves(path: Path) -> tuple[str, Curves]:
         raise BaselineError(f"{path}: missing (the baseline names it); re-record the baseline") from None
     except (OSError, EOFError, zlib.error, UnicodeDecodeError) as exc:
         raise BaselineError(f"{path}: damaged, cannot be read ({type(exc).__name__}); re-record the baseline") from None
-    return text, Curves.from_text(text, str(path))
+    return text
 
 
 def write_gz(path: Path, text: str) -> None:

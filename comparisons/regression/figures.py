@@ -7,7 +7,6 @@ from pathlib import Path
 
 from analytic.case import Case
 
-from .. import plotting
 from .baseline import Baseline
 from .curves import Curves
 from .drift import DEG, _common_curves, _inner
@@ -15,6 +14,8 @@ from .drift import DEG, _common_curves, _inner
 
 def overlay_figure(base: Baseline, engine: str, new: Curves, ec, path: Path) -> None:
     """q2, its difference to the baseline with the tube's height, and the slow part of N; baseline vs obtained."""
+    from .. import plotting  # matplotlib (~0.4 s) only for a check that drifted
+
     plt = plotting.plt
     old = base.curves(engine)
     t, b, n = _common_curves(old, new)

@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 from comparisons import regression as baselines
-from comparisons.regression.curves import read_curves
+from comparisons.regression.curves import Curves, read_curves_text
 from comparisons.regression.baseline import document_checksum
 from comparisons.regression.drift import _clip
 from comparisons.cli import main
@@ -122,7 +122,8 @@ def test_changed_friction_coefficient_is_drift_and_named(copy, tmp_path, capsys)
         for suffix in ("obtained.csv.gz", "obtained.json", "obtained.png"):
             assert (folder / f"{engine}.{suffix}").stat().st_size > 1000
     # the obtained curves read back; a re-run without the change removes them again
-    _, obtained = read_curves(folder / "exudyn.obtained.csv.gz")
+    path = folder / "exudyn.obtained.csv.gz"
+    obtained = Curves.from_text(read_curves_text(path), str(path))
     assert obtained.t.size == 2001
     assert main(["check", "--baseline", str(copy), "--report", ""]) == 0
     assert not list(folder.glob("*.obtained.*"))

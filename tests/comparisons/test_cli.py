@@ -44,6 +44,11 @@ def test_console_script_entry_point():
     out = subprocess.run([sys.executable, "-m", "comparisons.cli", "simulate", "viscous", "--t-end", "-3"],
                          capture_output=True, text=True)
     assert out.returncode == 2 and "Traceback" not in out.stderr
+    # the quick exit (no interpreter teardown) comes after every output is flushed, into a pipe too
+    out = subprocess.run([sys.executable, "-m", "comparisons.cli", "simulate", "viscous", "--t-end", "1"],
+                         capture_output=True, text=True)
+    assert out.returncode == 0 and "final q1 = n/a" in out.stdout
+    assert "samples; wall time" in out.stdout.splitlines()[-1] and out.stdout.endswith(" s\n")  # the last line, whole
 
 
 def test_compare_names_versions_and_a_case_mismatch(tmp_path, capsys):

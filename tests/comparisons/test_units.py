@@ -90,3 +90,53 @@ def test_missing_key_and_bad_files(tmp_path):
         load_case(tmp_path / "nope.toml")
     with pytest.raises(CaseError, match="^case: unknown case 'papr'; did you mean 'paper'"):
         load_case("papr")
+
+
+_LOAD = ("import json, sys; from comparisons.units import load_case, load_tolerances; from comparisons import metrics; "
+         "c = load_case('paper', bearing_radius='1.01 in'); t = load_tolerances('high-friction', metrics.UNITS); "
+         "print(json.dumps({'case': c.to_dict(), 'tolerances': t, 'pint': 'pint' in sys.modules}))")
+
+
+def _load_in_a_fresh_process(cache) -> dict:
+    import json
+    import os
+    import subprocess
+    import sys
+
+    env = {**os.environ, "XDG_CACHE_HOME": str(cache), "NUMBA_CACHE_DIR": os.environ.get("NUMBA_CACHE_DIR", str(cache / "numba"))}
+    out = subprocess.run([sys.executable, "-c", _LOAD], env=env, capture_output=True, text=True, check=True).stdout
+    return json.loads(out)
+
+
+def test_quantities_are_remembered_across_runs_without_pint(tmp_path):
+    """A case's quantity strings go through pint once; a later process reads the same floats back without
+    importing pint; a damaged memory file costs only pint's start-up; bad strings are never remembered."""
+    first = _load_in_a_fresh_process(tmp_path)
+    assert first["pint"]
+    memo = next((tmp_path / "bearing-crosscheck").glob("quantities-pint-*.json"))
+    assert "1.01 in -> m" in memo.read_text()
+    second = _load_in_a_fresh_process(tmp_path)
+    assert not second["pint"]
+    assert second["case"] == first["case"] and second["tolerances"] == first["tolerances"]  # the same bits (JSON repr)
+    memo.write_text("{ damaged")
+    third = _load_in_a_fresh_process(tmp_path)
+    assert third["pint"] and third["case"] == first["case"]
+    assert "1.01 in -> m" in memo.read_text()  # rebuilt
+
+
+def test_a_remembered_quantity_does_not_hide_a_bad_one(monkeypatch, tmp_path):
+    from comparisons import quantities
+
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+    quantities._path.cache_clear()
+    quantities._memory.cache_clear()
+    try:
+        assert load_case("paper", bearing_radius="1.01 in").bearing_radius == pytest.approx(1.01 * 0.0254)
+        with pytest.raises(CaseError, match="bearing_radius"):
+            load_case("paper", bearing_radius="1.01 lbf")
+        with pytest.raises(CaseError, match="bearing_radius"):
+            load_case("paper", bearing_radius="1.01 lbf")
+        assert "1.01 lbf" not in next((tmp_path / "bearing-crosscheck").glob("quantities-pint-*.json")).read_text()
+    finally:
+        quantities._path.cache_clear()
+        quantities._memory.cache_clear()
