@@ -41,6 +41,13 @@ class Plan:
     clearance: list[tuple[float, str | None, str]] = field(default_factory=list)  # (ratio, job key, error)
 
 
+def _weight(per_15_s: float, t_end: float) -> float:
+    """A run's weight for the runner, which starts the heaviest first: its expected cost, `per_15_s` for 15 s
+    simulated (an engine 10, the reference 1, a one-angle model 0.5), in proportion to its simulated time,
+    so that a suite's 60-s runs start before its 5-s ones and no long run is left for the end."""
+    return per_15_s * t_end / 15.0
+
+
 def _one_line(exc: BaseException) -> str:
     text = str(exc).strip().splitlines()
     return f"{type(exc).__name__}: {text[0] if text else ''}".rstrip(": ")
@@ -69,7 +76,7 @@ def plan_runs(comp: Comparison, case: Case, models: Sequence[str], explicit: boo
         for name in PAPER_MODELS:
             if name != comp.reference and name not in plan.jobs:
                 plan.jobs[f"claims:{name}"] = simulation(f"claims:{name}", name, case, comp.t_end, label=f"{name} (claims)",
-                                                         weight=0.5, sample_dt=comp.sample_dt)
+                                                         weight=_weight(0.5, comp.t_end), sample_dt=comp.sample_dt)
     if comp.clearance is not None:
         _add_clearance(plan, comp, case)
     return plan
@@ -78,7 +85,7 @@ def plan_runs(comp: Comparison, case: Case, models: Sequence[str], explicit: boo
 def _add_reference(plan: Plan, comp: Comparison, c: Case, label: str, t_end: float) -> str:
     key = case_key(c) + (f"@{t_end:g}" if t_end != comp.t_end else "")
     if key not in plan.jobs:
-        plan.jobs[key] = simulation(key, comp.reference, c, t_end, label=label, weight=1.0, sample_dt=comp.sample_dt,
+        plan.jobs[key] = simulation(key, comp.reference, c, t_end, label=label, weight=_weight(1.0, t_end), sample_dt=comp.sample_dt,
                                     **comp.reference_options)
     return key
 
@@ -111,7 +118,7 @@ def _add_pair(plan: Plan, comp: Comparison, case: Case, name: str, explicit: boo
                                  case_changes=changes, alignment_notes=notes, requested=explicit,
                                  versions=dict(sim.versions()) if hasattr(sim, "versions") else {}))
     plan.pair_references[name] = _add_reference(plan, comp, aligned, ref_label, comp.t_end)
-    plan.jobs[name] = simulation(name, name, aligned, comp.t_end, label=name, weight=10.0 if kind == "engine" else 0.5,
+    plan.jobs[name] = simulation(name, name, aligned, comp.t_end, label=name, weight=_weight(10.0 if kind == "engine" else 0.5, comp.t_end),
                                  sample_dt=comp.sample_dt)
     if kind == "engine" and comp.work_precision is not None:
         _add_work_precision(plan, comp, name, aligned)
@@ -147,5 +154,5 @@ def _add_clearance(plan: Plan, comp: Comparison, case: Case) -> None:
             continue
         key = f"clearance:{ratio:g}"
         plan.jobs[key] = simulation(key, comp.reference, c, t_end, label=f"{comp.reference} at R/r = {ratio:g} ({t_end:g} s)",
-                                    weight=0.8, sample_dt=comp.sample_dt, **comp.reference_options)
+                                    weight=_weight(0.8, t_end), sample_dt=comp.sample_dt, **comp.reference_options)
         plan.clearance.append((ratio, key, ""))

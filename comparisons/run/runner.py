@@ -254,8 +254,12 @@ def serve(job: Job, conn) -> None:
         conn.close()
 
 
+#: What `_Child.poll` gives while the job runs (a job's own result may be None).
+RUNNING = object()
+
+
 class _Child:
-    """One job in a child process: `poll` is None while it runs (passing its progress on) and its
+    """One job in a child process: `poll` is `RUNNING` while it runs (passing its progress on) and its
     result once there is one (a `RunFailure` also for a child that died or outlived `timeout`)."""
 
     def __init__(self, job: Job, timeout: float | None, progress: Progress | None):
@@ -293,11 +297,11 @@ class _Child:
         if self.timeout is not None and self.wall > self.timeout:
             self.kill()
             return _timeout_failure(self.job.name, self.timeout, self.wall)
-        return None
+        return RUNNING
 
     def wait(self) -> Any:
         """Block until `poll` has a result."""
-        while (result := self.poll()) is None:
+        while (result := self.poll()) is RUNNING:
             remaining = None if self.timeout is None else self.timeout - self.wall
             mp.connection.wait(self.handles, timeout=1.0 if remaining is None else max(0.0, min(remaining, 1.0)))
         return result
@@ -423,7 +427,7 @@ def run_jobs(jobs: Sequence[Job], workers: int = 2, timeout: float | None = 120.
             finished = []
             for key, child in list(running.items()):
                 result = child.poll()
-                if result is not None:
+                if result is not RUNNING:
                     del running[key]
                     finished.append((child, result))
             fill()  # the free workers first: the ``done`` hooks (a report measures its pairs there) run beside them

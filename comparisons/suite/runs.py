@@ -21,10 +21,13 @@ from datetime import datetime, timezone
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from analytic.trajectory import Trajectory, TrajectoryFormatError, atomic_write, json_ready
 
 from ..report import ComparisonResult, Prepared, assemble, prepare_comparison
 from ..run.provenance import software
+from ..run import sharing
 from ..run.runner import Events, Job, Outcome, outcome, run_here, run_jobs
 from .spec import SuiteSpec
 from .verdicts import AlignmentCost, Cell, alignment_costs, cells
@@ -100,6 +103,37 @@ def _on(executor: Executor, jobs: list[Job], timeout: float | None, hook: Events
     return out
 
 
+def assemble_cases(prepared: dict[str, Prepared], outcomes: dict[str, Outcome], started: datetime, wall0: float,
+                   t_runs: float, workers: int) -> dict[str, tuple[ComparisonResult, list[Cell], list[AlignmentCost]]]:
+    """Each case's result (`assemble`: every pair's metrics, the claims), its verdict cells and its alignment
+    costs, from the suite's outcomes (keyed ``case|job``).  The cases are independent: they are measured in
+    forked children, `workers` at a time, the largest first, each sending its result back with the runs'
+    trajectories and their channels by reference (`comparisons.run.sharing`: a pair's samples on a grid its
+    runs already had share them) and without the claims' signal cache.  A case whose child failed is
+    measured here, where its error shows."""
+    shared = {}  # the runs' trajectories and their channels: a pair's samples on its common grid share them
+    for key, o in outcomes.items():
+        if o.trajectory is not None:
+            shared[key] = o.trajectory
+            shared.update({f"{key}.{name}": a for name, a in vars(o.trajectory).items() if isinstance(a, np.ndarray)})
+    mine = {name: {key.split("|", 1)[1]: o for key, o in outcomes.items() if key.split("|", 1)[0] == name}
+            for name in prepared}
+
+    def measure(name: str) -> tuple[ComparisonResult, list[Cell], list[AlignmentCost]]:
+        r = assemble(prepared[name], mine[name], started, wall0, t_runs, workers)
+        return r, cells(r), alignment_costs(r)
+
+    def in_child(name: str) -> bytes:
+        r, grid, costs = measure(name)
+        r.signal_cache = {}  # the claims' cache (they are checked); a figure computes what it needs again
+        return sharing.dumps((r, grid, costs), shared)
+
+    jobs = [Job(name, in_child, (name,), label=f"{name}: metrics and verdicts",
+                weight=sum(j.weight for j in prep.plan.jobs.values())) for name, prep in prepared.items()]
+    done = run_jobs(jobs, workers=workers, timeout=None)
+    return {name: sharing.loads(done[name].value, shared) if done[name].ok else measure(name) for name in prepared}
+
+
 def run_suite(spec: SuiteSpec, out_dir: str | Path, workers: int | None = None, timeout: float | None = 600.0,
               events: Events | None = None, executor: Executor | None = None) -> SuiteResult:
     """Run every case of `spec` (bad input: a one-line `BearingError` before anything runs), taking the
@@ -126,15 +160,12 @@ def run_suite(spec: SuiteSpec, out_dir: str | Path, workers: int | None = None, 
         cache.store(jobs[key], o)
     outcomes.update(new)
     t_runs = time.perf_counter() - wall0
-    results = {}
-    for name, prep in prepared.items():
-        mine = {key.split("|", 1)[1]: o for key, o in outcomes.items() if key.split("|", 1)[0] == name}
-        results[name] = assemble(prep, mine, started, wall0, t_runs, workers)
-    t_assembled = time.perf_counter()
-    grid = {name: cells(r) for name, r in results.items()}
-    costs = {name: alignment_costs(r) for name, r in results.items()}
+    assembled = assemble_cases(prepared, outcomes, started, wall0, t_runs, workers)
+    results = {name: r for name, (r, _, _) in assembled.items()}
+    grid = {name: g for name, (_, g, _) in assembled.items()}
+    costs = {name: c for name, (_, _, c) in assembled.items()}
     timing = {"started_utc": started.isoformat(timespec="seconds"), "simulation_wall_time_s": t_runs,
-              "metrics_wall_time_s": t_assembled - wall0 - t_runs, "verdicts_wall_time_s": time.perf_counter() - t_assembled,
+              "metrics_and_verdicts_wall_time_s": time.perf_counter() - wall0 - t_runs,
               "total_wall_time_s": time.perf_counter() - wall0, "workers": workers,
               "executor": "local" if executor is None else type(executor).__name__,
               "runs": {"reused": len(jobs) - len(todo), "ran": len(todo)}}

@@ -15,6 +15,7 @@ from analytic.trajectory import atomic_write, json_ready
 from ..formatting import fmt, md_table
 from ..report import write_report
 from ..run.provenance import machine_info, report_versions, source_state
+from ..run.runner import Job, run_jobs
 from .runs import SuiteResult
 from .verdicts import AlignmentCost, Cell
 
@@ -224,12 +225,26 @@ def readme_snippet(result: SuiteResult, rel: str) -> str:
                       "the case itself):", "", md_table(ah, arows), ""])
 
 
+def write_reports(result: SuiteResult, out: Path, jobs: int = 2) -> None:
+    """Each case's report in ``out/<case>/``: the cases in forked children, `jobs` at a time, the largest
+    first, each drawing its own figures (the reports are independent); a case whose child failed is written
+    here, where its error shows."""
+    def write(name: str) -> None:
+        write_report(result.results[name], out / name, jobs=1, dpi=SUITE_DPI)
+
+    tasks = [Job(name, write, (name,), label=f"{name}: report", weight=sum(len(p.trajectory or ()) for p in r.pairs))
+             for name, r in result.results.items()]
+    done = run_jobs(tasks, workers=jobs, timeout=None)
+    for name, r in result.results.items():
+        if not done[name].ok:
+            write_report(r, out / name, jobs=jobs, dpi=SUITE_DPI)
+
+
 def write_suite(result: SuiteResult, out_dir: str | Path, snippet: str | Path | None = None, jobs: int = 2,
                 snippet_root: str | Path | None = None) -> list[Path]:
     """Every case's report, suite.json, suite.md and index.html (and the README snippet if asked)."""
     out = Path(out_dir)
-    for name, r in result.results.items():
-        write_report(r, out / name, jobs=jobs, dpi=SUITE_DPI)
+    write_reports(result, out, jobs)
     files = [out / "suite.json", out / "suite.md", out / "index.html"]
     atomic_write(files[0], json.dumps(suite_document(result), sort_keys=True, indent=1, ensure_ascii=False) + "\n")
     atomic_write(files[1], suite_markdown(result))

@@ -5,7 +5,7 @@ Run:  nice -n 10 .venv/bin/python tests/benchmarks/bench_suite.py [--workers 2] 
 
 Runs `bearing-crosscheck suite` as a process into a fresh folder (nothing reused), then again into the
 same folder (every run reused: the cost of the metrics, verdicts and reports alone), and prints: the
-process wall times, the suite's own phases (simulations, metrics, verdicts, writing), the sum of the
+process wall times, the suite's own phases (simulations, metrics and verdicts, writing), the sum of the
 simulations' own wall times by model and case, and the overhead = process wall time - sum of the
 simulations' wall times / workers (the figure the performance issue bounds for a report, each simulation's
 ``simulate()`` call timed in its worker around that call alone, ``simulate_wall_time_s`` in metrics.json).
@@ -47,7 +47,7 @@ def breakdown(doc: dict, wall: float, workers: int) -> dict:
                                   for k, v in runs.items() if v.get("wall_time_s") is not None}
     total_sim = sum(sum(v.values()) for v in per_case.values())
     return {"process_wall_s": wall, "simulation_phase_s": timing["simulation_wall_time_s"],
-            "metrics_s": timing.get("metrics_wall_time_s"), "verdicts_s": timing.get("verdicts_wall_time_s"),
+            "metrics_and_verdicts_s": timing.get("metrics_and_verdicts_wall_time_s"),
             "suite_total_s": timing["total_wall_time_s"], "writing_s": wall - timing["total_wall_time_s"],
             "runs": timing["runs"], "sum_of_simulations_s": total_sim,
             "overhead_s": wall - total_sim / workers, "per_case_simulations_s": {k: sum(v.values()) for k, v in per_case.items()},
@@ -74,7 +74,7 @@ def main() -> None:
     f = fresh
     print(f"full suite, fresh folder: {f['process_wall_s']:.0f} s as a process ({f['runs']['ran']} runs); "
           f"simulations {f['simulation_phase_s']:.0f} s (their own wall times sum to {f['sum_of_simulations_s']:.0f} s "
-          f"on {args.workers} workers), metrics {f['metrics_s']:.1f} s, verdicts {f['verdicts_s']:.1f} s, "
+          f"on {args.workers} workers), metrics and verdicts {f['metrics_and_verdicts_s']:.1f} s, "
           f"reports and figures {f['writing_s']:.0f} s; overhead {f['overhead_s']:.1f} s (process wall - sum of the "
           f"simulate() calls / workers; the report's bound is 2 s)")
     print("simulations per case (s): " + ", ".join(f"{k} {v:.0f}" for k, v in f["per_case_simulations_s"].items()))

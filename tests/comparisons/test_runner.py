@@ -128,3 +128,19 @@ def test_any_job_fails_as_one_line_and_the_heaviest_starts_first():
     assert starts == ["heavy", "light"] and out["light"].value == 1
     assert out["heavy"].status == "failed" and out["heavy"].message.startswith("ValueError: no good")
     assert "\n" not in out["heavy"].message
+
+
+def test_a_job_that_returns_none_is_done_and_the_parents_objects_come_back_by_reference():
+    """A forked job whose result is None is finished, not still running; a result sent with
+    `comparisons.run.sharing` carries the parent's trajectories as references: a few bytes, the same objects."""
+    from comparisons.run import sharing
+
+    tr = run_here("viscous", load_case("paper"), 1.0)
+    shared = {"viscous": tr}
+    out = run_jobs([Job("none", lambda: None), Job("sent", lambda: sharing.dumps({"run": tr, "n": 3}, shared))],
+                   workers=2, mode="fork", timeout=30)
+    assert out["none"].ok and out["none"].value is None
+    data = out["sent"].value
+    assert len(data) < 200 < tr.t.nbytes
+    back = sharing.loads(data, shared)
+    assert back["run"] is tr and back["n"] == 3

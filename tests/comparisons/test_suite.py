@@ -117,16 +117,25 @@ def test_static_hold_says_that_a_one_coefficient_engine_cannot_hold_the_load(sma
     assert "cannot hold the load" in (out / "suite.md").read_text()
 
 
-def test_resume_runs_nothing_new(small, tmp_path):
-    """A second suite into the same folder takes every finished run; only the failed one is run again."""
+def test_resume_runs_nothing_new_and_matches_the_cases_made_in_children(small, tmp_path):
+    """A second suite into the same folder takes every finished run; only the failed one is run again.  The
+    first measured its cases (metrics, verdicts) in forked children two at a time, the trajectories passed
+    back by reference; this one measures them here one after the other (one worker): the same reports."""
+    from comparisons.report.document import reproducible_part as report_part
+
     spec, first, out, _ = small
-    again = run_suite(spec, out, workers=2)
+    again = run_suite(spec, out, workers=1)
     failed_jobs = sum(1 for r in first.results.values() for p in r.pairs if p.model == "fake-exploding")
     assert again.ran == failed_jobs and again.reused == first.reused + first.ran - failed_jobs
     write_suite(again, tmp_path / "again", jobs=2)
     a = reproducible_part(json.loads((out / "suite.json").read_text()))
     b = reproducible_part(json.loads((tmp_path / "again" / "suite.json").read_text()))
     assert a == b
+    for case in CASES:
+        ours, here = out / case, tmp_path / "again" / case
+        assert report_part(json.loads((ours / "metrics.json").read_text())) == report_part(
+            json.loads((here / "metrics.json").read_text()))
+        assert sorted(p.name for p in (ours / "figures").glob("*.png")) == sorted(p.name for p in (here / "figures").glob("*.png"))
 
 
 def test_readme_snippet_shows_both_matrices(small):
