@@ -9,7 +9,8 @@ or any other work, such as drawing a figure or a sweep task); `run_jobs` does a 
 ``workers`` at a time, and returns an `Outcome` per job:
 
 * ``mode="fork"`` (the default): each job in a forked child that sends its result (or its
-  failure) back through a pipe, with progress messages on the way.  The child inherits the
+  failure) back through a pipe, with progress messages on the way, and the result's large arrays
+  (a trajectory's channels) through a spill file (`comparisons.run.sharing`).  The child inherits the
   function and its arguments, so closures work; the compiled reference kernels are loaded once
   in the parent before the first fork (`warm_up`) and shared.
 * ``mode="fresh"``: each job in a new interpreter, ``python -m comparisons.run.child``, started
@@ -48,6 +49,8 @@ import numpy as np
 from analytic.case import Case
 from analytic.errors import BearingError, EngineUnavailable, SimulationError
 from analytic.trajectory import Trajectory
+
+from . import sharing
 
 Progress = Callable[[float, float], None]  # (t_done, t_end)
 Events = Callable[[str, Any, Mapping[str, Any]], None]  # (event, job, info)
@@ -242,14 +245,19 @@ def _throttled(send: Callable[[tuple], None]) -> Progress:
     return progress
 
 
-def serve(job: Job, conn) -> None:
-    """The child's side: run `job`, send progress and then ``("done", result, simulate_wall)`` on `conn`."""
+def serve(job: Job, conn, spill: sharing.Spill | None = None) -> None:
+    """The child's side: run `job`, send progress and then ``("done", result, simulate_wall)`` on `conn`,
+    with `spill` (a forked child's) the result's large arrays written there (`comparisons.run.sharing`)."""
+    def packed(value: Any) -> Any:
+        return value if spill is None else sharing.dumps(value, {}, spill)
+
     _last_simulate_wall[0] = None
     result = job(_throttled(conn.send))
     try:
-        conn.send(("done", result, _last_simulate_wall[0]))
+        conn.send(("done", packed(result), _last_simulate_wall[0]))
     except Exception as exc:  # e.g. an unpicklable result
-        conn.send(("done", RunFailure(job.name, "exception", f"result not transferable: {type(exc).__name__}: {exc}", 0.0)))
+        failed = RunFailure(job.name, "exception", f"result not transferable: {type(exc).__name__}: {exc}", 0.0)
+        conn.send(("done", packed(failed)))
     finally:
         conn.close()
 
@@ -287,9 +295,10 @@ class _Child:
                 if self._progress is not None:
                     self._progress(msg[1], msg[2])
                 continue
+            result = self._received(msg[1])
             self.kill()
             self.simulate_wall = msg[2] if len(msg) > 2 else None
-            return msg[1]
+            return result
         if not alive:
             code = self._reap()
             self.kill()
@@ -298,6 +307,10 @@ class _Child:
             self.kill()
             return _timeout_failure(self.job.name, self.timeout, self.wall)
         return RUNNING
+
+    def _received(self, value: Any) -> Any:
+        """The job's result from what the child sent."""
+        return value
 
     def wait(self) -> Any:
         """Block until `poll` has a result."""
@@ -308,11 +321,15 @@ class _Child:
 
 
 class _Fork(_Child):
+    """A forked child; its result's large arrays (a trajectory's channels) come back through a spill file,
+    not the pipe."""
+
     def __init__(self, job: Job, timeout: float | None, progress: Progress | None):
         super().__init__(job, timeout, progress)
         ctx = mp.get_context("fork")
         self._conn, child = ctx.Pipe(duplex=False)
-        self._proc = ctx.Process(target=serve, args=(job, child), daemon=True)
+        self._spill = sharing.Spill()
+        self._proc = ctx.Process(target=serve, args=(job, child, self._spill), daemon=True)
         self._proc.start()
         self._sentinel = self._proc.sentinel
         child.close()
@@ -324,11 +341,15 @@ class _Fork(_Child):
         self._proc.join()
         return self._proc.exitcode
 
+    def _received(self, value: Any) -> Any:
+        return sharing.loads(value, {}, self._spill)
+
     def kill(self) -> None:
         if self._proc.is_alive():
             self._proc.kill()
         self._proc.join()
         self._conn.close()
+        self._spill.close()
 
 
 class _Fresh(_Child):

@@ -1,21 +1,80 @@
-"""A forked child's result sent back without the objects the parent holds already.
+"""A forked child's result sent back without the objects the parent holds already, and its large arrays
+without the pipe.
 
 A child forked to post-process runs (a suite case's metrics) returns a result that refers to the runs'
 trajectories, tens of megabytes each, which the parent has: `dumps` writes each object of `shared`
 (the parent's, by ``id`` as the child inherited them) as its key only, and `loads` puts the parent's own
-object back in its place.  Everything else is pickled as usual.
+object back in its place.  The arrays the child made (a pair's samples on a common grid: hundreds of
+megabytes for a 60-s case) go out of band (pickle protocol 5) into a `Spill`, an unnamed file that the
+parent opened before the fork, and come back as views of that file mapped copy-on-write: written once,
+never copied through the pipe (where a 700 MB result took ~5 s to send and read) and never left on disk.
+Everything else is pickled as usual.
 """
 
 from __future__ import annotations
 
 import io
+import mmap
+import os
 import pickle
+import tempfile
+from dataclasses import dataclass, field
 from typing import Any, Mapping
+
+#: Buffers at least this large go into the spill file; smaller ones stay in the pickle.
+SPILL_MIN_BYTES = 1 << 20
+_ALIGN = 64  # each buffer starts on a cache line (and any dtype's alignment)
+
+
+def _spill_dir() -> str | None:
+    """Memory-backed /dev/shm when it is there and has room (Docker's default is 64 MB), else the temporary
+    folder."""
+    try:
+        st = os.statvfs("/dev/shm")
+    except OSError:
+        return None
+    return "/dev/shm" if st.f_bavail * st.f_frsize >= 4 << 30 and os.access("/dev/shm", os.W_OK) else None
+
+
+class Spill:
+    """An unnamed temporary file, opened by the parent before it forks the child that fills it (so nothing
+    is left behind whatever happens to the child); `close` it once the result is loaded: the views stay."""
+
+    def __init__(self) -> None:
+        self._file = tempfile.TemporaryFile(dir=_spill_dir())
+        self._end = 0
+
+    def write(self, data: memoryview) -> tuple[int, int]:
+        """Append `data` (the child's side); its (offset, length) in the file."""
+        offset = -(-self._end // _ALIGN) * _ALIGN
+        fd, view, done = self._file.fileno(), data.cast("B"), 0
+        while done < view.nbytes:
+            done += os.pwrite(fd, view[done:], offset + done)
+        self._end = offset + view.nbytes
+        return offset, view.nbytes
+
+    def views(self, spans: list[tuple[int, int]]) -> list[memoryview]:
+        """The buffers at `spans` (the parent's side), views of the file mapped copy-on-write."""
+        if not spans:
+            return []
+        whole = memoryview(mmap.mmap(self._file.fileno(), 0, access=mmap.ACCESS_COPY))
+        return [whole[offset:offset + length] for offset, length in spans]
+
+    def close(self) -> None:
+        self._file.close()
+
+
+@dataclass
+class Sent:
+    """What `dumps` returns: the pickle and where its out-of-band buffers are in the spill file."""
+
+    data: bytes
+    spans: list[tuple[int, int]] = field(default_factory=list)
 
 
 class _Pickler(pickle.Pickler):
-    def __init__(self, file, keys: Mapping[int, str]):
-        super().__init__(file, protocol=pickle.HIGHEST_PROTOCOL)
+    def __init__(self, file, keys: Mapping[int, str], buffer_callback=None):
+        super().__init__(file, protocol=5, buffer_callback=buffer_callback)
         self._keys = keys
 
     def persistent_id(self, obj: Any) -> str | None:
@@ -23,21 +82,32 @@ class _Pickler(pickle.Pickler):
 
 
 class _Unpickler(pickle.Unpickler):
-    def __init__(self, file, objects: Mapping[str, Any]):
-        super().__init__(file)
+    def __init__(self, file, objects: Mapping[str, Any], buffers):
+        super().__init__(file, buffers=buffers)
         self._objects = objects
 
     def persistent_load(self, key: str) -> Any:
         return self._objects[key]
 
 
-def dumps(obj: Any, shared: Mapping[str, Any]) -> bytes:
-    """`obj` pickled, each object of `shared` (key -> object, as inherited from the parent) by its key."""
-    buf = io.BytesIO()
-    _Pickler(buf, {id(v): k for k, v in shared.items()}).dump(obj)
-    return buf.getvalue()
+def dumps(obj: Any, shared: Mapping[str, Any], spill: Spill | None = None) -> Sent:
+    """`obj` pickled, each object of `shared` (key -> object, as inherited from the parent) by its key, and
+    with `spill` each buffer of at least `SPILL_MIN_BYTES` written there instead."""
+    spans: list[tuple[int, int]] = []
+
+    def out_of_band(buf: pickle.PickleBuffer) -> bool:
+        raw = buf.raw()
+        if raw.nbytes < SPILL_MIN_BYTES:
+            return True
+        spans.append(spill.write(raw))
+        return False
+
+    out = io.BytesIO()
+    _Pickler(out, {id(v): k for k, v in shared.items()}, out_of_band if spill is not None else None).dump(obj)
+    return Sent(out.getvalue(), spans)
 
 
-def loads(data: bytes, shared: Mapping[str, Any]) -> Any:
-    """The object `dumps` wrote, with the parent's objects of `shared` in their places."""
-    return _Unpickler(io.BytesIO(data), shared).load()
+def loads(sent: Sent, shared: Mapping[str, Any], spill: Spill | None = None) -> Any:
+    """The object `dumps` wrote, with the parent's objects of `shared` in their places and its large
+    arrays as views of `spill`."""
+    return _Unpickler(io.BytesIO(sent.data), shared, spill.views(sent.spans) if spill is not None else None).load()

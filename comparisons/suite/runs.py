@@ -109,7 +109,8 @@ def assemble_cases(prepared: dict[str, Prepared], outcomes: dict[str, Outcome], 
     costs, from the suite's outcomes (keyed ``case|job``).  The cases are independent: they are measured in
     forked children, `workers` at a time, the largest first, each sending its result back with the runs'
     trajectories and their channels by reference (`comparisons.run.sharing`: a pair's samples on a grid its
-    runs already had share them) and without the claims' signal cache.  A case whose child failed is
+    runs already had share them), the arrays it made through a spill file mapped here, and without the
+    claims' signal cache.  A case whose child failed is
     measured here, where its error shows."""
     shared = {}  # the runs' trajectories and their channels: a pair's samples on its common grid share them
     for key, o in outcomes.items():
@@ -123,15 +124,21 @@ def assemble_cases(prepared: dict[str, Prepared], outcomes: dict[str, Outcome], 
         r = assemble(prepared[name], mine[name], started, wall0, t_runs, workers)
         return r, cells(r), alignment_costs(r)
 
-    def in_child(name: str) -> bytes:
+    def in_child(name: str) -> sharing.Sent:
         r, grid, costs = measure(name)
         r.signal_cache = {}  # the claims' cache (they are checked); a figure computes what it needs again
-        return sharing.dumps((r, grid, costs), shared)
+        return sharing.dumps((r, grid, costs), shared, spills[name])
 
     jobs = [Job(name, in_child, (name,), label=f"{name}: metrics and verdicts",
                 weight=sum(j.weight for j in prep.plan.jobs.values())) for name, prep in prepared.items()]
-    done = run_jobs(jobs, workers=workers, timeout=None)
-    return {name: sharing.loads(done[name].value, shared) if done[name].ok else measure(name) for name in prepared}
+    spills = {name: sharing.Spill() for name in prepared}
+    try:
+        done = run_jobs(jobs, workers=workers, timeout=None)
+        return {name: sharing.loads(done[name].value, shared, spills[name]) if done[name].ok else measure(name)
+                for name in prepared}
+    finally:
+        for spill in spills.values():
+            spill.close()
 
 
 def run_suite(spec: SuiteSpec, out_dir: str | Path, workers: int | None = None, timeout: float | None = 600.0,

@@ -140,7 +140,41 @@ def test_a_job_that_returns_none_is_done_and_the_parents_objects_come_back_by_re
     out = run_jobs([Job("none", lambda: None), Job("sent", lambda: sharing.dumps({"run": tr, "n": 3}, shared))],
                    workers=2, mode="fork", timeout=30)
     assert out["none"].ok and out["none"].value is None
-    data = out["sent"].value
-    assert len(data) < 200 < tr.t.nbytes
-    back = sharing.loads(data, shared)
+    sent = out["sent"].value
+    assert len(sent.data) < 200 < tr.t.nbytes and not sent.spans
+    back = sharing.loads(sent, shared)
     assert back["run"] is tr and back["n"] == 3
+
+
+def test_a_childs_large_arrays_come_back_through_the_spill_file_not_the_pipe():
+    """Arrays the child made (at least `SPILL_MIN_BYTES`) are written to the parent's spill file and
+    come back equal to the bit, in their order, dtype and layout, as writable copy-on-write views; small
+    ones stay in the pickle."""
+    import mmap
+
+    import numpy as np
+
+    from comparisons.run import sharing
+
+    def made():
+        big = np.sin(np.arange(400_000, dtype=np.float64))
+        return {"big": big, "fortran": np.asfortranarray(big[:300_000].reshape(1000, 300)),
+                "phase": np.array(["sliding"] * 50_000, dtype="<U10"), "small": np.arange(10)}
+
+    spill = sharing.Spill()
+    try:
+        out = run_jobs([Job("made", lambda: sharing.dumps(made(), {}, spill))], workers=1, mode="fork", timeout=30)
+        sent = out["made"].value
+        assert len(sent.spans) == 3 and len(sent.data) < 2000
+        back = sharing.loads(sent, {}, spill)
+    finally:
+        spill.close()
+    want = made()
+    for key, a in want.items():
+        assert back[key].dtype == a.dtype and back[key].shape == a.shape and back[key].tobytes("A") == a.tobytes("A")
+    base = back["big"]
+    while isinstance(base, np.ndarray):
+        base = base.base
+    assert back["fortran"].flags.f_contiguous and isinstance(base.obj, mmap.mmap)  # a view of the file
+    back["big"][0] = 7.0  # copy-on-write: the parent's view can be written
+    assert back["big"][0] == 7.0
