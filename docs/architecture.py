@@ -25,7 +25,7 @@ ROOMS = [
     ("regression", ["comparisons.regression"], 2),
     ("run", ["comparisons.run"], 3),
     ("metrics", ["comparisons.metrics"], 3),
-    ("units", ["comparisons.units"], 4),
+    ("units", ["comparisons.units", "comparisons.quantities"], 4),
     ("plotting", ["comparisons.plotting"], 4),
     ("formatting", ["comparisons.formatting"], 4),
     ("engines", ["engines"], 5),
