@@ -4,14 +4,18 @@ pint takes about 0.4 s to import and to set up its registry, more than a check s
 run, while a case file's quantity strings (``"1.002 in"``, ``"10 lbf"``) are the same at every run.
 `recall` gives back the magnitude that `remember` stored for the same text and unit: the file
 ``$XDG_CACHE_HOME/bearing-crosscheck/quantities-pint-<version>.json`` (``~/.cache`` by default) holds
-them, one file per pint version, so an update of pint starts afresh.  Only successful conversions are
-stored: a bad string goes to pint every time, and pint's reading names the problem.  A missing, damaged
-or read-only file only costs the conversion through pint.
+them, one file per pint version, so an update of pint starts afresh, with a checksum of its entries, so
+that a file edited or damaged by hand is not trusted.  Only successful, finite conversions are stored: a
+bad string goes to pint every time, and pint's reading names the problem.  A missing, damaged or
+read-only file (or no home folder) only costs the conversion through pint.
 """
 
 from __future__ import annotations
 
+import contextlib
+import hashlib
 import json
+import math
 import os
 from functools import lru_cache
 from importlib import metadata
@@ -27,8 +31,15 @@ def _path() -> Path | None:
         version = metadata.version("pint")
     except metadata.PackageNotFoundError:
         return None
-    cache = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
+    try:
+        cache = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
+    except (RuntimeError, KeyError):  # no HOME and no entry in the password database
+        return None
     return cache / "bearing-crosscheck" / f"quantities-pint-{version}.json"
+
+
+def _checksum(entries: dict[str, float]) -> str:
+    return hashlib.sha256(json.dumps(entries, sort_keys=True).encode()).hexdigest()
 
 
 @lru_cache(maxsize=1)
@@ -38,9 +49,11 @@ def _memory() -> dict[str, float]:
         data = json.loads(path.read_text()) if path is not None else {}
     except (OSError, ValueError):  # none yet, or damaged: rebuilt as conversions are made
         return {}
-    if not isinstance(data, dict):
+    entries = data.get("entries") if isinstance(data, dict) else None
+    if not isinstance(entries, dict) or data.get("checksum") != _checksum(entries):
         return {}
-    return {k: float(v) for k, v in data.items() if isinstance(k, str) and isinstance(v, (int, float))}
+    return {k: float(v) for k, v in entries.items()
+            if isinstance(k, str) and isinstance(v, (int, float)) and math.isfinite(v)}
 
 
 def _key(text: str, unit: str) -> str:
@@ -55,7 +68,7 @@ def recall(text: str, unit: str) -> float | None:
 def remember(text: str, unit: str, magnitude: float) -> None:
     """Store a successful conversion for later runs (written at once, atomically; a failure to write is ignored)."""
     memory, key = _memory(), _key(text, unit)
-    if memory.get(key) == magnitude:
+    if memory.get(key) == magnitude or not math.isfinite(magnitude):
         return
     memory[key] = magnitude
     path = _path()
@@ -64,7 +77,8 @@ def remember(text: str, unit: str, magnitude: float) -> None:
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")  # one per process: runs in parallel do not clash
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
-        tmp.write_text(json.dumps(memory, indent=0, sort_keys=True) + "\n")
+        tmp.write_text(json.dumps({"entries": memory, "checksum": _checksum(memory)}, indent=0, sort_keys=True) + "\n")
         tmp.replace(path)
     except OSError:
-        tmp.unlink(missing_ok=True)
+        with contextlib.suppress(OSError):  # a read-only folder refuses the unlink too
+            tmp.unlink(missing_ok=True)

@@ -6,20 +6,22 @@ trajectories, tens of megabytes each, which the parent has: `dumps` writes each 
 (the parent's, by ``id`` as the child inherited them) as its key only, and `loads` puts the parent's own
 object back in its place.  The arrays the child made (a pair's samples on a common grid: hundreds of
 megabytes for a 60-s case) go out of band (pickle protocol 5) into a `Spill`, an unnamed file that the
-parent opened before the fork, and come back as views of that file mapped copy-on-write: written once,
-never copied through the pipe (where a 700 MB result took ~5 s to send and read) and never left on disk.
+parent opened before the fork, and the parent reads them back in one pass: never pushed through the pipe
+in 64 kB pieces (where a 700 MB result took ~5 s to send and read), never left on disk, and no file
+descriptor kept per result.  A spill folder that is full sends the arrays through the pipe instead.
 Everything else is pickled as usual.
 """
 
 from __future__ import annotations
 
 import io
-import mmap
 import os
 import pickle
 import tempfile
 from dataclasses import dataclass, field
 from typing import Any, Mapping
+
+import numpy as np
 
 #: Buffers at least this large go into the spill file; smaller ones stay in the pickle.
 SPILL_MIN_BYTES = 1 << 20
@@ -38,7 +40,7 @@ def _spill_dir() -> str | None:
 
 class Spill:
     """An unnamed temporary file, opened by the parent before it forks the child that fills it (so nothing
-    is left behind whatever happens to the child); `close` it once the result is loaded: the views stay."""
+    is left behind whatever happens to the child); `close` it once the result is loaded."""
 
     def __init__(self) -> None:
         self._file = tempfile.TemporaryFile(dir=_spill_dir())
@@ -54,10 +56,17 @@ class Spill:
         return offset, view.nbytes
 
     def views(self, spans: list[tuple[int, int]]) -> list[memoryview]:
-        """The buffers at `spans` (the parent's side), views of the file mapped copy-on-write."""
+        """The buffers at `spans` (the parent's side): the file read into memory of this process, once."""
         if not spans:
             return []
-        whole = memoryview(mmap.mmap(self._file.fileno(), 0, access=mmap.ACCESS_COPY))
+        fd = self._file.fileno()
+        whole = memoryview(np.empty(os.fstat(fd).st_size, dtype=np.uint8))  # not zeroed: every byte is read
+        done = 0
+        while done < whole.nbytes:
+            got = os.preadv(fd, [whole[done:]], done)
+            if got == 0:
+                raise EOFError(f"spill file ends at {done} of {whole.nbytes} bytes")
+            done += got
         return [whole[offset:offset + length] for offset, length in spans]
 
     def close(self) -> None:
@@ -102,8 +111,13 @@ def dumps(obj: Any, shared: Mapping[str, Any], spill: Spill | None = None) -> Se
         spans.append(spill.write(raw))
         return False
 
-    out = io.BytesIO()
-    _Pickler(out, {id(v): k for k, v in shared.items()}, out_of_band if spill is not None else None).dump(obj)
+    out, keys = io.BytesIO(), {id(v): k for k, v in shared.items()}
+    try:
+        _Pickler(out, keys, out_of_band if spill is not None else None).dump(obj)
+    except OSError:  # the spill folder is full: everything in the pickle
+        if spill is None:
+            raise
+        return dumps(obj, shared)
     return Sent(out.getvalue(), spans)
 
 

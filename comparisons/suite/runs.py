@@ -109,7 +109,7 @@ def assemble_cases(prepared: dict[str, Prepared], outcomes: dict[str, Outcome], 
     costs, from the suite's outcomes (keyed ``case|job``).  The cases are independent: they are measured in
     forked children, `workers` at a time, the largest first, each sending its result back with the runs'
     trajectories and their channels by reference (`comparisons.run.sharing`: a pair's samples on a grid its
-    runs already had share them), the arrays it made through a spill file mapped here, and without the
+    runs already had share them), the arrays it made through a spill file read back here, and without the
     claims' signal cache.  A case whose child failed is
     measured here, where its error shows."""
     shared = {}  # the runs' trajectories and their channels: a pair's samples on its common grid share them

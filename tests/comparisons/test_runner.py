@@ -146,11 +146,12 @@ def test_a_job_that_returns_none_is_done_and_the_parents_objects_come_back_by_re
     assert back["run"] is tr and back["n"] == 3
 
 
-def test_a_childs_large_arrays_come_back_through_the_spill_file_not_the_pipe():
+def test_a_childs_large_arrays_come_back_through_the_spill_file_not_the_pipe(monkeypatch, tmp_path):
     """Arrays the child made (at least `SPILL_MIN_BYTES`) are written to the parent's spill file and
-    come back equal to the bit, in their order, dtype and layout, as writable copy-on-write views; small
-    ones stay in the pickle."""
-    import mmap
+    come back equal to the bit, in their order, dtype and layout, writable, with no file descriptor
+    kept once the spill is closed; small ones stay in the pickle; a spill that cannot be written (a full
+    folder) sends everything through the pipe instead."""
+    import os
 
     import numpy as np
 
@@ -161,20 +162,29 @@ def test_a_childs_large_arrays_come_back_through_the_spill_file_not_the_pipe():
         return {"big": big, "fortran": np.asfortranarray(big[:300_000].reshape(1000, 300)),
                 "phase": np.array(["sliding"] * 50_000, dtype="<U10"), "small": np.arange(10)}
 
-    spill = sharing.Spill()
-    try:
-        out = run_jobs([Job("made", lambda: sharing.dumps(made(), {}, spill))], workers=1, mode="fork", timeout=30)
-        sent = out["made"].value
-        assert len(sent.spans) == 3 and len(sent.data) < 2000
-        back = sharing.loads(sent, {}, spill)
-    finally:
-        spill.close()
+    def sent_back() -> tuple[sharing.Sent, dict]:
+        spill = sharing.Spill()
+        try:
+            out = run_jobs([Job("made", lambda: sharing.dumps(made(), {}, spill))], workers=1, mode="fork", timeout=30)
+            return out["made"].value, sharing.loads(out["made"].value, {}, spill)
+        finally:
+            spill.close()
+
+    fds = len(os.listdir("/proc/self/fd"))
+    sent, back = sent_back()
+    assert len(sent.spans) == 3 and len(sent.data) < 2000
+    assert len(os.listdir("/proc/self/fd")) == fds
     want = made()
     for key, a in want.items():
         assert back[key].dtype == a.dtype and back[key].shape == a.shape and back[key].tobytes("A") == a.tobytes("A")
-    base = back["big"]
-    while isinstance(base, np.ndarray):
-        base = base.base
-    assert back["fortran"].flags.f_contiguous and isinstance(base.obj, mmap.mmap)  # a view of the file
-    back["big"][0] = 7.0  # copy-on-write: the parent's view can be written
+    assert back["fortran"].flags.f_contiguous
+    back["big"][0] = 7.0
     assert back["big"][0] == 7.0
+
+    def full(self, data):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(sharing.Spill, "write", full)
+    sent, back = sent_back()
+    assert not sent.spans and len(sent.data) > want["big"].nbytes
+    assert all(back[key].tobytes("A") == a.tobytes("A") for key, a in want.items())

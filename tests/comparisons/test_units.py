@@ -1,5 +1,6 @@
 """Case files with units: the paper case and one-line errors naming the field."""
 
+import json
 import math
 
 import pytest
@@ -122,6 +123,30 @@ def test_quantities_are_remembered_across_runs_without_pint(tmp_path):
     third = _load_in_a_fresh_process(tmp_path)
     assert third["pint"] and third["case"] == first["case"]
     assert "1.01 in -> m" in memo.read_text()  # rebuilt
+    for edit in ("0.03", "NaN"):  # an entry changed by hand (the checksum no longer matches) is not trusted
+        doc = json.loads(memo.read_text())
+        doc["entries"]["1.01 in -> m"] = float(edit)
+        memo.write_text(json.dumps(doc))
+        again = _load_in_a_fresh_process(tmp_path)
+        assert again["pint"] and again["case"] == first["case"]
+
+
+def test_a_read_only_memory_folder_costs_only_pint(tmp_path):
+    """A cache folder that cannot be written (a read-only mount; here a folder without write permission,
+    or a file where the folder should be) leaves the run as it was: the same case, through pint."""
+    import os
+
+    if os.geteuid() == 0:  # root writes anywhere: a file in the folder's place stands for the read-only mount
+        (tmp_path / "bearing-crosscheck").write_text("not a folder")
+    else:
+        (tmp_path / "bearing-crosscheck").mkdir()
+        (tmp_path / "bearing-crosscheck").chmod(0o500)
+    try:
+        out = _load_in_a_fresh_process(tmp_path)
+        assert out["pint"] and out["case"] == _load_in_a_fresh_process(tmp_path / "elsewhere")["case"]
+    finally:
+        if (tmp_path / "bearing-crosscheck").is_dir():
+            (tmp_path / "bearing-crosscheck").chmod(0o700)
 
 
 def test_a_remembered_quantity_does_not_hide_a_bad_one(monkeypatch, tmp_path):
