@@ -10,6 +10,7 @@ May import: everything in `comparisons`; nothing imports it.
 from __future__ import annotations
 
 import atexit
+import contextlib
 import os
 import sys
 from typing import Sequence
@@ -36,6 +37,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     except BrokenPipeError:  # the reader went away (`| head`): stop quietly, as other command-line tools do
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 141
+    except OSError as exc:  # an output that could not be written after the checks (a full disk, a folder gone)
+        print(f"error: could not write {exc.filename or 'the output'}: {exc.strerror or exc}; "
+              "free space or choose another output folder", file=sys.stderr)
+        return 2
 
 
 def run() -> None:
@@ -50,4 +55,8 @@ def run() -> None:
             stream.flush()
         except (BrokenPipeError, ValueError):  # a reader gone away, a stream closed by the command
             code = code or 141
+        except OSError as exc:  # e.g. stdout on a full disk
+            with contextlib.suppress(OSError):
+                os.write(2, f"error: could not write the output: {exc.strerror or exc}\n".encode())
+            code = 2
     os._exit(code)

@@ -3,8 +3,8 @@ folders, counts and times; each problem is one `BearingError` line (the CLI exit
 
 from __future__ import annotations
 
-import os
 import sys
+import tempfile
 from pathlib import Path
 from typing import Sequence
 
@@ -46,8 +46,12 @@ def _writable_parent(path: Path, flag: str) -> None:
     parent = next((a for a in path.absolute().parents if a.exists()), None)
     if parent is not None and not parent.is_dir():
         raise BearingError(f"{flag} {path}: {parent} is a file, not a directory")
-    if parent is not None and not os.access(parent, os.W_OK):
-        raise BearingError(f"{flag} {path}: {parent} is not writable")
+    if parent is None:
+        return
+    try:  # a file made and dropped there: os.access says yes to root everywhere, even in /proc
+        tempfile.TemporaryFile(dir=parent).close()
+    except OSError as exc:
+        raise BearingError(f"{flag} {path}: {parent} is not writable ({exc.strerror})") from None
 
 
 def output_file(path: str | None, flag: str, suffixes: Sequence[str] = ()) -> Path | None:

@@ -119,9 +119,10 @@ def _engine_check(base: Baseline, case: Case, p: EnginePlan, tr, ref, why: str |
     sec = base.section(p.name)
     notes = _differences(sec, p)
     if why is None:
+        curves = base.curves(p.name)  # a curves file that is not what it claims: a BaselineError (exit 2), not drift
         try:
             new, new_curves = engine_record(p.name, case, p.aligned, tr, ref)
-            rows = compare_records(sec, base.curves(p.name), new, new_curves)
+            rows = compare_records(sec, curves, new, new_curves)
         except Exception as exc:  # a trajectory the metrics cannot digest is that engine's row
             why = f"metrics: {type(exc).__name__}: {exc}".splitlines()[0]
     if why is not None:

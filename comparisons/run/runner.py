@@ -252,7 +252,10 @@ def serve(job: Job, conn, spill: sharing.Spill | None = None) -> None:
         return value if spill is None else sharing.dumps(value, {}, spill)
 
     _last_simulate_wall[0] = None
-    result = job(_throttled(conn.send))
+    try:
+        result = job(_throttled(conn.send))
+    except KeyboardInterrupt:  # Ctrl-C reaches the whole process group: the parent says "interrupted", once
+        os._exit(130)
     try:
         conn.send(("done", packed(result), _last_simulate_wall[0]))
     except Exception as exc:  # e.g. an unpicklable result

@@ -16,7 +16,7 @@ import pytest
 
 from comparisons import regression as baselines
 from comparisons.regression.curves import Curves, read_curves_text
-from comparisons.regression.baseline import document_checksum
+from comparisons.regression.baseline import document_checksum, sha256
 from comparisons.regression.drift import _clip
 from comparisons.cli import main
 from comparisons.run import registry
@@ -161,6 +161,16 @@ def _rewrite(path, edit, fix_checksum=False):
     path.write_text(json.dumps(doc))
 
 
+def _malform_csv_and_resign(path):
+    """A row of exudyn's curves made unreadable, and both checksums made to match it (edited on purpose)."""
+    csv = baselines.curves_dir(path) / "exudyn.csv.gz"
+    lines = gzip.decompress(csv.read_bytes()).decode().splitlines()
+    lines[500] = lines[500].replace(",", ";", 1)
+    text = "\n".join(lines) + "\n"
+    csv.write_bytes(gzip.compress(text.encode()))
+    _rewrite(path, lambda d: d["engines"]["exudyn"]["curves"].update(sha256=sha256(text)), fix_checksum=True)
+
+
 def _edit_csv(path):
     text = gzip.decompress(path.read_bytes()).decode()
     lines = text.splitlines()
@@ -205,6 +215,15 @@ def test_a_broken_baseline_is_rejected(committed_copy, damage, text, capsys):
     damage(committed_copy)
     assert main(["check", "--baseline", str(committed_copy), "--engines", "exudyn", "--report", ""]) == 2
     _one_line_error(capsys, text)
+
+
+def test_curves_that_match_their_checksum_but_cannot_be_read_are_a_broken_baseline_not_drift(committed_copy, capsys):
+    """Found when the engine is compared (the curves are parsed then): exit 2 with the file named, not drift."""
+    _malform_csv_and_resign(committed_copy)
+    assert main(["check", "--baseline", str(committed_copy), "--engines", "exudyn", "--report", ""]) == 2
+    captured = capsys.readouterr()
+    assert "Traceback" not in captured.err and "drift" not in captured.out
+    assert "exudyn.csv.gz: damaged (a row with a wrong number of columns)" in captured.err.strip().splitlines()[-1]
 
 
 def test_a_baseline_for_another_case_is_rejected(committed_copy, tmp_path, capsys):

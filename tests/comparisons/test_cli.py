@@ -33,6 +33,9 @@ def test_simulate_writes_csv_and_figure(tmp_path, capsys):
     (["simulate", "coulomb", "--set", "nonsense"], "expected KEY=VALUE"),
     (["simulate", "coulomb", "--t-end", "-1"], "--t-end: must be a positive number of seconds"),
     (["simulate", "coulomb", "--case", "missing.toml"], "no case file"),
+    # a folder that refuses files although os.access says yes (to root, /proc): found before the run
+    (["simulate", "viscous", "--t-end", "0.1", "-o", "/proc/bearing-crosscheck/a.csv"], "/proc is not writable"),
+    (["report", "--models", "viscous", "-o", "/proc/bearing-crosscheck"], "/proc is not writable"),
 ])
 def test_bad_input_exits_2_with_one_line(argv, text, capsys):
     assert main(argv) == 2
@@ -49,6 +52,16 @@ def test_console_script_entry_point():
                          capture_output=True, text=True)
     assert out.returncode == 0 and "final q1 = n/a" in out.stdout
     assert "samples; wall time" in out.stdout.splitlines()[-1] and out.stdout.endswith(" s\n")  # the last line, whole
+
+
+def test_an_output_that_cannot_be_written_is_one_line_and_exit_2():
+    """stdout on a full disk (/dev/full): one line on stderr, exit 2, no traceback."""
+    with open("/dev/full", "w") as full:
+        out = subprocess.run([sys.executable, "-m", "comparisons.cli", "models"], stdout=full, stderr=subprocess.PIPE,
+                             text=True)
+    assert out.returncode == 2 and "Traceback" not in out.stderr
+    assert len(out.stderr.strip().splitlines()) == 1
+    assert out.stderr.startswith("error: could not write the output: No space left on device")
 
 
 def test_compare_names_versions_and_a_case_mismatch(tmp_path, capsys):
