@@ -40,7 +40,7 @@ def _numba_cache_dir(root: Path | None = None) -> str:
         source = path.read_bytes()
         if b"@njit" in source:
             digest.update(path.relative_to(root).as_posix().encode() + source)
-    cache = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache"))
+    cache = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")  # home looked up only when needed
     return str(cache / "bearing-crosscheck" / f"numba-{digest.hexdigest()[:16]}")
 
 
