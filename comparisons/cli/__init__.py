@@ -38,9 +38,15 @@ def main(argv: Sequence[str] | None = None) -> int:
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 141
     except OSError as exc:  # an output that could not be written after the checks (a full disk, a folder gone)
-        print(f"error: could not write {exc.filename or 'the output'}: {exc.strerror or exc}; "
-              "free space or choose another output folder", file=sys.stderr)
-        return 2
+        return _unwritable(exc)
+
+
+def _unwritable(exc: OSError) -> int:
+    """One line on stderr (if stderr itself can be written) for an output that failed; exit code 2."""
+    with contextlib.suppress(OSError):
+        os.write(2, f"error: could not write {exc.filename or 'the output'}: {exc.strerror or exc}; "
+                    "free space or choose another output folder\n".encode())
+    return 2
 
 
 def run() -> None:
@@ -48,7 +54,12 @@ def run() -> None:
     handlers and a flush of stdout and stderr, then the exit itself without the interpreter's teardown of
     every module (numba's, matplotlib's and pint's take about 0.4 s after a report); every file is closed
     and written by then (each one atomically)."""
-    code = main()
+    try:
+        code = main()
+    except SystemExit as exc:  # --help, --version, a usage error: argparse has written its text, to be flushed
+        code = 0 if exc.code is None else exc.code if isinstance(exc.code, int) else 1
+    except OSError as exc:  # --version on a full disk (argparse itself ignores a failed --help)
+        code = _unwritable(exc)
     atexit._run_exitfuncs()  # what a normal exit runs first: logging's flush, multiprocessing's clean-up
     for stream in (sys.stdout, sys.stderr):
         try:
@@ -56,7 +67,5 @@ def run() -> None:
         except (BrokenPipeError, ValueError):  # a reader gone away, a stream closed by the command
             code = code or 141
         except OSError as exc:  # e.g. stdout on a full disk
-            with contextlib.suppress(OSError):
-                os.write(2, f"error: could not write the output: {exc.strerror or exc}\n".encode())
-            code = 2
+            code = _unwritable(exc) if code != 2 else code
     os._exit(code)

@@ -36,7 +36,8 @@ class _Version(argparse.Action):
     def __call__(self, parser, namespace, values, option_string=None):
         from engines.base import own_version
 
-        parser.exit(message=f"{parser.prog} {own_version()}\n")
+        print(f"{parser.prog} {own_version()}")  # on stdout, as argparse's own version action
+        parser.exit()
 
 
 class _Parser(argparse.ArgumentParser):

@@ -254,13 +254,13 @@ def serve(job: Job, conn, spill: sharing.Spill | None = None) -> None:
     _last_simulate_wall[0] = None
     try:
         result = job(_throttled(conn.send))
+        try:
+            conn.send(("done", packed(result), _last_simulate_wall[0]))
+        except Exception as exc:  # e.g. an unpicklable result
+            failed = RunFailure(job.name, "exception", f"result not transferable: {type(exc).__name__}: {exc}", 0.0)
+            conn.send(("done", packed(failed)))
     except KeyboardInterrupt:  # Ctrl-C reaches the whole process group: the parent says "interrupted", once
         os._exit(130)
-    try:
-        conn.send(("done", packed(result), _last_simulate_wall[0]))
-    except Exception as exc:  # e.g. an unpicklable result
-        failed = RunFailure(job.name, "exception", f"result not transferable: {type(exc).__name__}: {exc}", 0.0)
-        conn.send(("done", packed(failed)))
     finally:
         conn.close()
 

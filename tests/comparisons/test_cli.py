@@ -55,13 +55,17 @@ def test_console_script_entry_point():
 
 
 def test_an_output_that_cannot_be_written_is_one_line_and_exit_2():
-    """stdout on a full disk (/dev/full): one line on stderr, exit 2, no traceback."""
-    with open("/dev/full", "w") as full:
-        out = subprocess.run([sys.executable, "-m", "comparisons.cli", "models"], stdout=full, stderr=subprocess.PIPE,
-                             text=True)
-    assert out.returncode == 2 and "Traceback" not in out.stderr
-    assert len(out.stderr.strip().splitlines()) == 1
-    assert out.stderr.startswith("error: could not write the output: No space left on device")
+    """stdout on a full disk (/dev/full): one line on stderr, exit 2, no traceback (--version too, which
+    goes to stdout; argparse itself ignores a --help it could not write)."""
+    for argv in (["models"], ["--version"]):
+        with open("/dev/full", "w") as full:
+            out = subprocess.run([sys.executable, "-m", "comparisons.cli", *argv], stdout=full, stderr=subprocess.PIPE,
+                                 text=True)
+        assert out.returncode == 2 and "Traceback" not in out.stderr, argv
+        assert len(out.stderr.strip().splitlines()) == 1
+        assert out.stderr.startswith("error: could not write the output: No space left on device")
+    out = subprocess.run([sys.executable, "-m", "comparisons.cli", "--version"], capture_output=True, text=True)
+    assert out.returncode == 0 and out.stdout.startswith("bearing-crosscheck ") and not out.stderr
 
 
 def test_compare_names_versions_and_a_case_mismatch(tmp_path, capsys):
