@@ -156,7 +156,9 @@ class Job:
 
     ``weight`` is the expected cost (the heaviest start first).  A simulation (`simulation`)
     also carries its ``model`` (whose compiled kernels `warm_up` loads before forking) and its
-    ``t_end`` (a trajectory that stops earlier is a failed outcome).
+    ``t_end`` (a trajectory that stops earlier is a failed outcome).  ``shared`` (key -> object)
+    names the parent's objects that a forked job's result refers to: they come back as references
+    to the parent's own (`comparisons.run.sharing`), not as copies.
     """
 
     key: str
@@ -167,6 +169,7 @@ class Job:
     weight: float = 1.0
     model: str | None = None
     t_end: float | None = None
+    shared: Mapping[str, Any] = field(default_factory=dict)
 
     @property
     def name(self) -> str:
@@ -249,7 +252,7 @@ def serve(job: Job, conn, spill: sharing.Spill | None = None) -> None:
     """The child's side: run `job`, send progress and then ``("done", result, simulate_wall)`` on `conn`,
     with `spill` (a forked child's) the result's large arrays written there (`comparisons.run.sharing`)."""
     def packed(value: Any) -> Any:
-        return value if spill is None else sharing.dumps(value, {}, spill)
+        return value if spill is None else sharing.dumps(value, job.shared, spill)
 
     _last_simulate_wall[0] = None
     try:
@@ -325,7 +328,7 @@ class _Child:
 
 class _Fork(_Child):
     """A forked child; its result's large arrays (a trajectory's channels) come back through a spill file,
-    not the pipe."""
+    not the pipe, and the parent's objects it refers to (``job.shared``) as references."""
 
     def __init__(self, job: Job, timeout: float | None, progress: Progress | None):
         super().__init__(job, timeout, progress)
@@ -345,7 +348,7 @@ class _Fork(_Child):
         return self._proc.exitcode
 
     def _received(self, value: Any) -> Any:
-        return sharing.loads(value, {}, self._spill)
+        return sharing.loads(value, self.job.shared, self._spill)
 
     def kill(self) -> None:
         if self._proc.is_alive():

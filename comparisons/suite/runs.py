@@ -27,7 +27,6 @@ from analytic.trajectory import Trajectory, TrajectoryFormatError, atomic_write,
 
 from ..report import ComparisonResult, Prepared, assemble, prepare_comparison
 from ..run.provenance import software
-from ..run import sharing
 from ..run.runner import Events, Job, Outcome, outcome, run_here, run_jobs
 from .spec import SuiteSpec
 from .verdicts import AlignmentCost, Cell, alignment_costs, cells
@@ -108,10 +107,9 @@ def assemble_cases(prepared: dict[str, Prepared], outcomes: dict[str, Outcome], 
     """Each case's result (`assemble`: every pair's metrics, the claims), its verdict cells and its alignment
     costs, from the suite's outcomes (keyed ``case|job``).  The cases are independent: they are measured in
     forked children, `workers` at a time, the largest first, each sending its result back with the runs'
-    trajectories and their channels by reference (`comparisons.run.sharing`: a pair's samples on a grid its
-    runs already had share them), the arrays it made through a spill file read back here, and without the
-    claims' signal cache.  A case whose child failed is
-    measured here, where its error shows."""
+    trajectories and their channels by reference (the jobs' ``shared``: a pair's samples on a grid its runs
+    already had share them; the arrays it made come through the runner's spill file) and without the
+    claims' signal cache.  A case whose child failed is measured here, where its error shows."""
     shared = {}  # the runs' trajectories and their channels: a pair's samples on its common grid share them
     for key, o in outcomes.items():
         if o.trajectory is not None:
@@ -124,21 +122,15 @@ def assemble_cases(prepared: dict[str, Prepared], outcomes: dict[str, Outcome], 
         r = assemble(prepared[name], mine[name], started, wall0, t_runs, workers)
         return r, cells(r), alignment_costs(r)
 
-    def in_child(name: str) -> sharing.Sent:
+    def in_child(name: str) -> tuple[ComparisonResult, list[Cell], list[AlignmentCost]]:
         r, grid, costs = measure(name)
         r.signal_cache = {}  # the claims' cache (they are checked); a figure computes what it needs again
-        return sharing.dumps((r, grid, costs), shared, spills[name])
+        return r, grid, costs
 
-    jobs = [Job(name, in_child, (name,), label=f"{name}: metrics and verdicts",
+    jobs = [Job(name, in_child, (name,), label=f"{name}: metrics and verdicts", shared=shared,
                 weight=sum(j.weight for j in prep.plan.jobs.values())) for name, prep in prepared.items()]
-    spills = {name: sharing.Spill() for name in prepared}
-    try:
-        done = run_jobs(jobs, workers=workers, timeout=None)
-        return {name: sharing.loads(done[name].value, shared, spills[name]) if done[name].ok else measure(name)
-                for name in prepared}
-    finally:
-        for spill in spills.values():
-            spill.close()
+    done = run_jobs(jobs, workers=workers, timeout=None)
+    return {name: done[name].value if done[name].ok else measure(name) for name in prepared}
 
 
 def run_suite(spec: SuiteSpec, out_dir: str | Path, workers: int | None = None, timeout: float | None = 600.0,

@@ -131,19 +131,21 @@ def test_any_job_fails_as_one_line_and_the_heaviest_starts_first():
 
 
 def test_a_job_that_returns_none_is_done_and_the_parents_objects_come_back_by_reference():
-    """A forked job whose result is None is finished, not still running; a result sent with
-    `comparisons.run.sharing` carries the parent's trajectories as references: a few bytes, the same objects."""
+    """A forked job whose result is None is finished, not still running; a job's ``shared`` objects (the
+    parent's, inherited by the child) come back as the parent's own objects, not copies; and
+    `comparisons.run.sharing` writes them as their keys only: a few bytes."""
     from comparisons.run import sharing
 
     tr = run_here("viscous", load_case("paper"), 1.0)
-    shared = {"viscous": tr}
-    out = run_jobs([Job("none", lambda: None), Job("sent", lambda: sharing.dumps({"run": tr, "n": 3}, shared))],
+    shared = {"viscous": tr, "viscous.t": tr.t}
+    out = run_jobs([Job("none", lambda: None), Job("sent", lambda: {"run": tr, "t": tr.t, "n": 3}, shared=shared)],
                    workers=2, mode="fork", timeout=30)
     assert out["none"].ok and out["none"].value is None
-    sent = out["sent"].value
+    back = out["sent"].value
+    assert back["run"] is tr and back["t"] is tr.t and back["n"] == 3
+    sent = sharing.dumps({"run": tr, "n": 3}, shared)
     assert len(sent.data) < 200 < tr.t.nbytes and not sent.spans
-    back = sharing.loads(sent, shared)
-    assert back["run"] is tr and back["n"] == 3
+    assert sharing.loads(sent, shared)["run"] is tr
 
 
 def test_a_childs_large_arrays_come_back_through_the_spill_file_not_the_pipe(monkeypatch, tmp_path):
