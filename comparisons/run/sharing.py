@@ -28,14 +28,15 @@ SPILL_MIN_BYTES = 1 << 20
 _ALIGN = 64  # each buffer starts on a cache line (and any dtype's alignment)
 
 
-def _spill_dir() -> str | None:
-    """Memory-backed /dev/shm when it is there and has room (Docker's default is 64 MB), else the temporary
-    folder."""
+def _spill_file():
+    """An unnamed file in memory-backed /dev/shm when it is there, has room (Docker's default is 64 MB) and
+    takes files (a read-only mount does not, whatever os.access tells root), else in the temporary folder."""
     try:
-        st = os.statvfs("/dev/shm")
+        if (st := os.statvfs("/dev/shm")).f_bavail * st.f_frsize >= 4 << 30:
+            return tempfile.TemporaryFile(dir="/dev/shm")
     except OSError:
-        return None
-    return "/dev/shm" if st.f_bavail * st.f_frsize >= 4 << 30 and os.access("/dev/shm", os.W_OK) else None
+        pass
+    return tempfile.TemporaryFile()
 
 
 class Spill:
@@ -43,13 +44,13 @@ class Spill:
     is left behind whatever happens to the child); `close` it once the result is loaded."""
 
     def __init__(self) -> None:
-        self._file = tempfile.TemporaryFile(dir=_spill_dir())
+        self._file = _spill_file()
         self._end = 0
 
     def write(self, data: memoryview) -> tuple[int, int]:
         """Append `data` (the child's side); its (offset, length) in the file."""
         offset = -(-self._end // _ALIGN) * _ALIGN
-        fd, view, done = self._file.fileno(), data.cast("B"), 0
+        fd, view, done = self._file.fileno(), data, 0  # a PickleBuffer's raw(): contiguous bytes
         while done < view.nbytes:
             done += os.pwrite(fd, view[done:], offset + done)
         self._end = offset + view.nbytes
@@ -123,5 +124,5 @@ def dumps(obj: Any, shared: Mapping[str, Any], spill: Spill | None = None) -> Se
 
 def loads(sent: Sent, shared: Mapping[str, Any], spill: Spill | None = None) -> Any:
     """The object `dumps` wrote, with the parent's objects of `shared` in their places and its large
-    arrays as views of `spill`."""
+    arrays read back from `spill`."""
     return _Unpickler(io.BytesIO(sent.data), shared, spill.views(sent.spans) if spill is not None else None).load()

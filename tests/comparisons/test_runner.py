@@ -190,3 +190,27 @@ def test_a_childs_large_arrays_come_back_through_the_spill_file_not_the_pipe(mon
     sent, back = sent_back()
     assert not sent.spans and len(sent.data) > want["big"].nbytes
     assert all(back[key].tobytes("A") == a.tobytes("A") for key, a in want.items())
+
+def test_a_spill_folder_that_refuses_files_falls_back_to_the_temporary_folder(monkeypatch):
+    """/dev/shm mounted read-only (os.access says yes to root): the spill goes to the temporary folder."""
+    import tempfile
+
+    import numpy as np
+
+    from comparisons.run import sharing
+
+    real = tempfile.TemporaryFile
+
+    def refusing(*args, dir=None, **kwargs):
+        if dir == "/dev/shm":
+            raise OSError(30, "Read-only file system")
+        return real(*args, dir=dir, **kwargs)
+
+    monkeypatch.setattr(tempfile, "TemporaryFile", refusing)
+    spill = sharing.Spill()
+    try:
+        big = np.arange(300_000, dtype=np.float64)
+        sent = sharing.dumps(big, {}, spill)
+        assert sent.spans and np.array_equal(sharing.loads(sent, {}, spill), big)
+    finally:
+        spill.close()
